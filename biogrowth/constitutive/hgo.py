@@ -1,0 +1,90 @@
+"""Holzapfel-Gasser-Ogden fibre-reinforced law (the paper's eq. Fung-material)."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+from .elastic import ElasticEnergy, zeros_gradient, zeros_hessian
+
+
+class HGO(ElasticEnergy):
+    """``W = mu/2 (I1-3) + sum_{j=4,6} k1/(2 k2) (exp(k2 (I_j-1)^2) - 1)``.
+
+    Two fibre families at ``fiber_angles = (gamma1, gamma2)`` degrees from the circumferential
+    direction (MODEL.md §3); ``mu``, ``k1`` in kPa, ``k2`` dimensionless (``k2 = 0`` is the
+    quadratic limit ``k1/2 (I_j-1)^2``). With ``tension_only=True`` a family contributes only
+    while stretched (``I_j > 1``), in the energy and hence in every derivative alike.
+    """
+
+    law = "hgo"
+
+    def __init__(self, mu: float, k1: float, k2: float, fiber_angles=(29.0, -29.0),
+                 tension_only: bool = False):
+        for name, value, ok in (("mu", mu, mu > 0), ("k1", k1, k1 >= 0), ("k2", k2, k2 >= 0)):
+            if not np.isfinite(value) or not ok:
+                rule = "positive" if name == "mu" else "non-negative"
+                raise InvalidInputError(f"{name} must be finite and {rule}; got {value!r}")
+        angles = tuple(float(a) for a in fiber_angles)
+        if len(angles) != 2 or not all(-90.0 <= a <= 90.0 for a in angles):
+            raise InvalidInputError(f"fiber_angles must be two angles in [-90, 90] degrees; got {fiber_angles!r}")
+        self.mu, self.k1, self.k2 = float(mu), float(k1), float(k2)
+        self.tension_only = bool(tension_only)
+        # isotropic when k1 = 0: the fibre invariants need not be computed at all
+        self.fiber_angles = angles if self.k1 > 0 else None
+        self._angles = angles
+
+    def _fibre(self, I4):
+        """Energy, first and second derivative of one family as functions of I4 (or I6)."""
+        x = I4 - 1.0
+        k1, k2 = self.k1, self.k2
+        ex = np.exp(k2 * x * x)
+        if k2 > 0:
+            w = k1 / (2 * k2) * np.expm1(k2 * x * x)
+        else:
+            w = 0.5 * k1 * x * x
+        dw = k1 * x * ex
+        d2w = k1 * (1.0 + 2.0 * k2 * x * x) * ex
+        if self.tension_only:
+            on = x > 0
+            w, dw, d2w = w * on, dw * on, d2w * on
+        return w, dw, d2w
+
+    def energy(self, I):
+        W = 0.5 * self.mu * (I[0] - 3.0)
+        if self.k1 > 0:
+            W = W + self._fibre(I[3])[0] + self._fibre(I[5])[0]
+        return W
+
+    def gradient(self, I):
+        W = zeros_gradient(I)
+        W[0] = 0.5 * self.mu
+        if self.k1 > 0:
+            W[3] = self._fibre(I[3])[1]
+            W[5] = self._fibre(I[5])[1]
+        return W
+
+    def hessian(self, I):
+        H = zeros_hessian(I)
+        if self.k1 > 0:
+            H[3, 3] = self._fibre(I[3])[2]
+            H[5, 5] = self._fibre(I[5])[2]
+        return H
+
+    def derivatives(self, I, second=True):
+        W = 0.5 * self.mu * (I[0] - 3.0)
+        Wi = zeros_gradient(I)
+        Wi[0] = 0.5 * self.mu
+        H = zeros_hessian(I) if second else None
+        if self.k1 > 0:
+            for k in (3, 5):
+                w, dw, d2w = self._fibre(I[k])
+                W = W + w
+                Wi[k] = dw
+                if second:
+                    H[k, k] = d2w
+        return W, Wi, H
+
+    def parameters(self):
+        return {"mu": self.mu, "k1": self.k1, "k2": self.k2,
+                "fiber_angles": list(self._angles), "tension_only": self.tension_only}

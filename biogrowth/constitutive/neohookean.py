@@ -1,0 +1,36 @@
+"""Neo-Hookean matrix, ``W = mu/2 (I1 - 3)``."""
+from __future__ import annotations
+
+import numpy as np
+
+from ..errors import InvalidInputError
+
+from .elastic import ElasticEnergy, zeros_gradient, zeros_hessian
+
+
+class NeoHookean(ElasticEnergy):
+    """Incompressible neo-Hookean solid, ``W = mu/2 (I1 - 3)`` (paper eq. Fung-material, k1 = 0).
+
+    ``mu`` is the shear modulus in kPa.
+    """
+
+    law = "neo-hookean"
+
+    def __init__(self, mu: float):
+        if not np.isfinite(mu) or mu <= 0:
+            raise InvalidInputError(f"mu must be a finite positive shear modulus (kPa); got {mu!r}")
+        self.mu = float(mu)
+
+    def energy(self, I):
+        return 0.5 * self.mu * (I[0] - 3.0)
+
+    def gradient(self, I):
+        W = zeros_gradient(I)
+        W[0] = 0.5 * self.mu
+        return W
+
+    def hessian(self, I):
+        return zeros_hessian(I)
+
+    def parameters(self):
+        return {"mu": self.mu}
