@@ -1,0 +1,100 @@
+"""Kinematics of the grown, inflated and extended tube (MODEL.md §2-3).
+
+Elastic principal stretches in orthonormal frames (MODEL.md §2)::
+
+    l_r = R g^2 e^{omega2} / (lam r),   l_t = r / (R g e^{omega2}),   l_z = lam / g
+
+Everything here works with logarithmic stretches ``e = (e_r, e_t, e_z) = ln(l_r, l_t, l_z)``.
+The invariants of ``C_e = diag(c_r, c_t, c_z)``, ``c_a = exp(2 e_a)`` (MODEL.md §3), are linear
+combinations of ten monomials ``c^alpha = exp(2 alpha . e)``, so their first and second
+derivatives in ``e`` follow exactly from one coefficient table. The derivative of an energy in
+``e_a`` is the principal stress: ``sigma_bar_aa = l_a dW/dl_a = dW/de_a`` (MODEL.md §4).
+"""
+from __future__ import annotations
+
+import numpy as np
+
+#: exponents alpha of the monomials c_r^a c_t^b c_z^c that make up I1..I9
+MONOMIALS = np.array([
+    (1, 0, 0), (0, 1, 0), (0, 0, 1),      # c_r, c_t, c_z
+    (0, 2, 0), (0, 0, 2),                 # c_t^2, c_z^2
+    (1, 1, 0), (0, 1, 1), (1, 0, 1),      # c_r c_t, c_t c_z, c_z c_r
+    (1, 1, 1), (0, 0, 0),                 # c_r c_t c_z, 1
+], dtype=float)
+
+
+def log_stretches(R, r, lam, g, omega2):
+    """``(e_r, e_t, e_z)`` of MODEL.md §2, shape ``(3, n)``; ``e_r = -e_t - e_z`` (``J = 1``)."""
+    e_t = np.log(r / (R * g)) - omega2
+    e_z = np.log(lam / g) * np.ones_like(e_t)
+    return np.stack([-e_t - e_z, e_t, e_z])
+
+
+class CylindricalInvariants:
+    """I1..I9 of MODEL.md §3 and their derivatives in the log stretches, for one layer.
+
+    ``fiber_angles`` (degrees) are the angles ``gamma_j`` of the two families from the
+    circumferential direction, ``N_j = cos(gamma_j) e_t + sin(gamma_j) e_z``.
+    """
+
+    def __init__(self, fiber_angles=None):
+        g1, g2 = np.radians(fiber_angles if fiber_angles is not None else (0.0, 0.0))
+        c1, s1, c2, s2 = np.cos(g1), np.sin(g1), np.cos(g2), np.sin(g2)
+        cg = np.cos(g1 - g2)   # signed N1 . N2 (MODEL.md §4)
+        A = np.zeros((9, len(MONOMIALS)))
+        A[0, [0, 1, 2]] = 1.0                                    # I1 = c_r + c_t + c_z
+        A[1, [5, 6, 7]] = 1.0                                    # I2 = det C tr C^-1
+        A[2, 8] = 1.0                                            # I3 = det C
+        A[3, [1, 2]] = c1 ** 2, s1 ** 2                          # I4
+        A[4, [3, 4]] = c1 ** 2, s1 ** 2                          # I5 (cos^2, MODEL.md §8.3)
+        A[5, [1, 2]] = c2 ** 2, s2 ** 2                          # I6
+        A[6, [3, 4]] = c2 ** 2, s2 ** 2                          # I7
+        A[7, [1, 2]] = cg * c1 * c2, cg * s1 * s2                # I8
+        A[8, 9] = cg ** 2                                        # I9
+        # dI/dC_tz (symmetric component), as a combination of the same monomials
+        B = np.zeros_like(A)
+        B[3, 9] = c1 * s1
+        B[4, [1, 2]] = c1 * s1
+        B[5, 9] = c2 * s2
+        B[6, [1, 2]] = c2 * s2
+        B[7, 9] = 0.5 * cg * (c1 * s2 + s1 * c2)
+        self.coefficients = A
+        self.shear_coefficients = B
+        self._A1 = A[:, :, None] * (2 * MONOMIALS)[None]                                # (9,10,3)
+        self._A2 = A[:, :, None, None] * (4 * MONOMIALS[:, :, None] * MONOMIALS[:, None, :])[None]
+
+    @staticmethod
+    def monomials(e):
+        return np.exp(2.0 * np.tensordot(MONOMIALS, e, axes=(1, 0)))
+
+    def invariants(self, e):
+        """``I``, shape ``(9, n)``."""
+        return self.coefficients @ self.monomials(e)
+
+    def evaluate(self, e, second: bool = True):
+        """``I (9,n)``, ``dI/de (9,3,n)`` and, if asked, ``d2I/de2 (9,3,3,n)``."""
+        m = self.monomials(e)
+        I = self.coefficients @ m
+        G = np.einsum("ika,kn->ian", self._A1, m)
+        H = np.einsum("ikab,kn->iabn", self._A2, m) if second else None
+        return I, G, H
+
+    def shear_stress(self, W_i, e):
+        """Physical Cauchy shear ``sigma_tz = 2 l_t l_z sum_i W_i dI_i/dC_tz`` (MODEL.md §4)."""
+        dI = self.shear_coefficients @ self.monomials(e)
+        return 2.0 * np.exp(e[1] + e[2]) * np.einsum("in,in->n", W_i, dI)
+
+
+def dI_dg_fixed_F(G, g):
+    """``dI_i/dg`` at fixed deformation (the paper's frak I_i): every ``e_a`` falls by ``dg/g``."""
+    return -G.sum(axis=1) / g
+
+
+def principal_stress(W_i, G):
+    """``sigma_bar_aa = sum_i W_i dI_i/de_a``, shape ``(3, n)``."""
+    return np.einsum("in,ian->an", W_i, G)
+
+
+def stress_hessian(W_i, W_ij, G, H):
+    """``d sigma_bar_aa / d e_b = sum_ij W_ij G_ia G_jb + sum_i W_i H_iab``, shape ``(3,3,n)``."""
+    return np.einsum("ijn,ian,jbn->abn", W_ij, G, G) + np.einsum("in,iabn->abn", W_i, H)
