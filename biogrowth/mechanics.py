@@ -1,0 +1,362 @@
+"""Equilibrium of the grown tube and the growth driving force (MODEL.md §2, §4-6).
+
+Given the growth field ``g`` at the nodes, the unknowns are ``s = r_i^2`` and, under force
+control, ``lam``. With ``dv/dR = R g^3 e^{omega1+omega2}`` (per radian, per unit length) and
+``V(R) = Int_{R_i}^R dv``:
+
+* radius (MODEL.md §2): ``r^2 = s + 2 V / lam``;
+* radial equilibrium (§5): ``p_i = Int (sigma_bar_tt - sigma_bar_rr) (r_R/r) dR`` with
+  ``r_R/r = (dv/dR) / (lam r^2)``, and ``sigma_rr(R) = -Int_R^{R_o} (...) dR``;
+* wall force (§5) ``N = (2 pi/lam) Int sigma_zz dv``, written after one exact integration by
+  parts as ``N = pi r_i^2 p_i + (2 pi/lam) Int (tau_z - tau_t/2) dv`` with
+  ``tau_t = sigma_bar_tt - sigma_bar_rr``, ``tau_z = sigma_bar_zz - sigma_bar_rr``: the form that
+  is exactly ``dE/dlam`` of the discrete energy;
+* driving force (§6) ``M = -sum_i W_i dI_i/dg|_F - 3 p / g`` with ``p = sigma_bar_rr - sigma_rr``.
+
+Every derivative the Newton solves and the growth Jacobian need is computed here exactly, by
+the chain rule from the laws' ``W_i``, ``W_ij`` (vectorised over nodes; loops run over layers).
+For the Jacobian the local part of ``M`` is differentiated in the equivalent form
+``(tau_t + tau_z)/g + 3 sigma_rr/g`` (the identity ``-sum W_i dI_i/dg = tr(sigma_bar)/g``).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .artery import Artery
+from .errors import NoEquilibriumError
+from .kinematics import (CylindricalInvariants, dI_dg_fixed_F, log_stretches, principal_stress,
+                         stress_hessian)
+from .protocol import Load
+from .radial import RadialGrid
+
+TWO_PI = 2.0 * np.pi
+
+
+@dataclass
+class Local:
+    """Constitutive response at every node for given log stretches and ``g``."""
+
+    W: np.ndarray          # W_e + psi (local energy per grown volume)
+    sig: np.ndarray        # (3, N) sigma_bar_aa
+    M_el: np.ndarray       # -sum_i W_i dI_i/dg|_F
+    psi_g: np.ndarray      # dpsi/dg
+    Wi: np.ndarray         # (9, N) W_i of elastic plus growth energy
+    tau: np.ndarray = None       # (2, N) (tau_t, tau_z)
+    dtau: np.ndarray = None      # (2, 2, N) d tau_a / d e_b (reduced)
+    tau_g: np.ndarray = None     # (2, N) explicit g-derivative of tau
+    psi_ge: np.ndarray = None    # (2, N) reduced e-derivative of dpsi/dg
+    psi_gg: np.ndarray = None    # d2psi/dg2
+
+
+@dataclass
+class Fields:
+    """Everything at one equilibrium candidate ``(g, s, lam)``; derivatives where asked for."""
+
+    g: np.ndarray
+    s: float
+    lam: float
+    r: np.ndarray
+    dvdR: np.ndarray
+    local: Local
+    P: float                 # computed internal pressure
+    N: float                 # wall axial force
+    sigma_rr: np.ndarray
+    p: np.ndarray            # Lagrange multiplier field
+    M: np.ndarray            # driving force (MODEL.md §6)
+    force: np.ndarray        # growth force M - dpsi/dg (before M_h and the gradient term)
+    # derivatives with respect to (s, lam): shape (2,) or (2, N)
+    P_y: np.ndarray = None
+    N_y: np.ndarray = None
+    F_y: np.ndarray = None
+    # derivatives with respect to g: vectors (N,) and the matrix dF/dg (N, N), at fixed (s, lam)
+    P_g: np.ndarray = None
+    N_g: np.ndarray = None
+    F_g: np.ndarray = None
+
+    @property
+    def r_i(self):
+        return float(self.r[0])
+
+
+class Model:
+    """An :class:`Artery` on a :class:`RadialGrid`: node arrays and the equilibrium maps."""
+
+    def __init__(self, artery: Artery, nodes_per_layer):
+        if np.ndim(nodes_per_layer) == 0:
+            nodes_per_layer = [int(nodes_per_layer)] * len(artery)
+        self.artery = artery
+        self.nodes_per_layer = [int(n) for n in nodes_per_layer]
+        self.grid = RadialGrid.build(artery.radii, self.nodes_per_layer)
+        R = self.grid.R
+        self.omega1 = np.concatenate([layer.omega1(R[s]) for layer, s in zip(artery, self.grid.slices)])
+        self.omega2 = np.concatenate([layer.omega2(R[s]) for layer, s in zip(artery, self.grid.slices)])
+        self.E = np.exp(self.omega1 + self.omega2)
+        self.flux_factor = R * np.exp(self.omega2 - self.omega1)     # R e^{omega2 - omega1}
+        self.kinematics = [CylindricalInvariants(layer.elastic.fiber_angles) for layer in artery]
+        # degrees of freedom of g: interface nodes share one when both sides have kappa_hat > 0
+        dof, next_dof = np.empty(self.grid.size, dtype=int), 0
+        for k, (layer, s) in enumerate(zip(artery, self.grid.slices)):
+            n = s.stop - s.start
+            shared = k > 0 and layer.growth_energy.kappa_hat > 0 and artery.layers[k - 1].growth_energy.kappa_hat > 0
+            first = next_dof - 1 if shared else next_dof
+            dof[s] = np.arange(first, first + n)
+            next_dof = first + n
+        self.dof = dof
+        self.n_dof = next_dof
+        self.coupled = any(layer.growth_energy.kappa_hat > 0 for layer in artery)
+
+    # ------------------------------------------------------------------ local response
+    def local(self, e, g, growth, second=True) -> Local:
+        """Constitutive response per node; ``growth`` is one (frozen) growth energy per layer."""
+        N = e.shape[1]
+        W, M_el, psi_g = np.empty(N), np.empty(N), np.empty(N)
+        sig = np.empty((3, N))
+        Wi_all = np.empty((9, N))
+        if second:
+            S = np.empty((3, 3, N))
+            tau_g, psi_ge, psi_gg = np.zeros((2, N)), np.zeros((2, N)), np.empty(N)
+        for layer, kin, gl, s in zip(self.artery, self.kinematics, growth, self.grid.slices):
+            I, G, H = kin.evaluate(e[:, s], second)
+            gs = g[s]
+            We, Wi, Wij = layer.elastic.derivatives(I, second)
+            W[s] = We + gl.energy(gs, I)
+            if gl.depends_on_invariants:
+                Wi = Wi + gl.dI(gs, I)
+            Wi_all[:, s] = Wi
+            sig[:, s] = principal_stress(Wi, G)
+            M_el[s] = -np.einsum("in,in->n", Wi, dI_dg_fixed_F(G, gs))
+            psi_g[s] = gl.dg(gs, I)
+            if second:
+                if gl.depends_on_invariants:
+                    Wij = Wij + gl.dIdI(gs, I)
+                    dg_sig = principal_stress(gl.dgdI(gs, I), G)          # d sigma_bar / dg at fixed e
+                    tau_g[:, s] = dg_sig[1:] - dg_sig[0]                   # d tau / dg
+                    psi_ge[:, s] = dg_sig[1:] - dg_sig[0]                  # reduced d(dpsi/dg)/de
+                S[:, :, s] = stress_hessian(Wi, Wij, G, H)
+                psi_gg[s] = gl.dgdg(gs, I)
+        loc = Local(W=W, sig=sig, M_el=M_el, psi_g=psi_g, Wi=Wi_all)
+        loc.tau = sig[1:] - sig[0]
+        if second:
+            # reduced Hessian (e_r = -e_t - e_z): d tau_a / d e_b = S_ab - S_ar - S_rb + S_rr
+            red = S[1:, 1:] - S[1:, :1] - S[:1, 1:] + S[:1, :1]
+            loc.dtau, loc.tau_g, loc.psi_ge, loc.psi_gg = red, tau_g, psi_ge, psi_gg
+        return loc
+
+    def shear(self, fl) -> np.ndarray:
+        """Physical shear stress ``sigma_tz`` at every node (MODEL.md §4; output only)."""
+        e = log_stretches(self.grid.R, fl.r, fl.lam, fl.g, self.omega2)
+        out = np.empty(self.grid.size)
+        for kin, s in zip(self.kinematics, self.grid.slices):
+            out[s] = kin.shear_stress(fl.local.Wi[:, s], e[:, s])
+        return out
+
+    # ------------------------------------------------------------------ fields and derivatives
+    def fields(self, g, s, lam, growth, derivatives="y") -> Fields:
+        """Fields at ``(g, s, lam)``; ``derivatives`` is ``"none"``, ``"y"`` (in s, lam) or ``"g"`` (all)."""
+        grid = self.grid
+        R, w, Q = grid.R, grid.w, grid.Q
+        dvdR = R * g ** 3 * self.E
+        V = Q @ dvdR
+        r2 = s + 2.0 * V / lam
+        if np.any(r2 <= 0) or not np.all(np.isfinite(r2)):
+            raise FloatingPointError("non-positive r^2")
+        r = np.sqrt(r2)
+        e = log_stretches(R, r, lam, g, self.omega2)
+        second = derivatives != "none"
+        loc = self.local(e, g, growth, second=second)
+        tau_t, tau_z = loc.tau
+        c = dvdR / (lam * r2)
+        f = tau_t * c
+        P = float(w @ f)
+        sigma_rr = Q @ f - P
+        p = loc.sig[0] - sigma_rr
+        M = loc.M_el - 3.0 * p / g
+        u = tau_z - 0.5 * tau_t
+        Nw = TWO_PI / lam * float(w @ (u * dvdR))
+        N = Nw + np.pi * s * P
+        out = Fields(g=g, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, N=N, sigma_rr=sigma_rr, p=p, M=M,
+                     force=M - loc.psi_g)
+        if not second:
+            return out
+        # d e_t/ds, d e_t/dlam through r; d e_z/dlam = 1/lam
+        Ls = 0.5 / r2
+        Ll = -V / (lam ** 2 * r2)
+        (t_tt, t_tz), (t_zt, t_zz) = loc.dtau
+        t_tg, t_zg = loc.tau_g
+        # f = tau_t c
+        f_s = c * (t_tt - 2 * tau_t) * Ls
+        f_l = c * (t_tt * Ll + t_tz / lam - tau_t * (1.0 / lam + 2 * Ll))
+        P_s, P_l = w @ f_s, w @ f_l
+        sig_s, sig_l = Q @ f_s - P_s, Q @ f_l - P_l
+        # u = tau_z - tau_t / 2
+        u_t, u_z, u_g = t_zt - 0.5 * t_tt, t_zz - 0.5 * t_tz, t_zg - 0.5 * t_tg
+        k = TWO_PI / lam
+        N_s = k * (w @ (dvdR * u_t * Ls)) + np.pi * P + np.pi * s * P_s
+        N_l = -Nw / lam + k * (w @ (dvdR * (u_t * Ll + u_z / lam))) + np.pi * s * P_l
+        # growth force F = M - psi_g = m + 3 sigma_rr / g with the local m = (tau_t + tau_z)/g - psi_g
+        m_t = (t_tt + t_zt) / g - loc.psi_ge[0]
+        m_z = (t_tz + t_zz) / g - loc.psi_ge[1]
+        F_s = m_t * Ls + 3.0 * sig_s / g
+        F_l = m_t * Ll + m_z / lam + 3.0 * sig_l / g
+        out.P_y, out.N_y = np.array([P_s, P_l]), np.array([N_s, N_l])
+        out.F_y = np.stack([F_s, F_l])
+        # d e_t / d g_k through r: Lg[j, k] = 3 Q[j, k] dvdR_k / (g_k lam r_j^2); direct: -1/g
+        rowc = 3.0 / (lam * r2)
+        colc = dvdR / g
+        a_f = c * (t_tt - 2 * tau_t)
+        b_f = c * (-(t_tt + t_tz) / g + t_tg + 3 * tau_t / g)
+        P_g = ((w * a_f * rowc) @ Q) * colc + w * b_f
+        a_u = dvdR * u_t
+        b_u = dvdR * (-(u_t + u_z) / g + u_g + 3 * u / g)
+        out.P_g = P_g
+        out.N_g = k * (((w * a_u * rowc) @ Q) * colc + w * b_u) + np.pi * s * P_g
+        if derivatives != "g":
+            return out
+        Lg = (rowc[:, None] * Q) * colc[None, :]
+        f_g = a_f[:, None] * Lg
+        f_g[np.diag_indices_from(f_g)] += b_f
+        sig_g = Q @ f_g - P_g[None, :]
+        m_g = (t_tg + t_zg) / g - (tau_t + tau_z) / g ** 2 - loc.psi_gg
+        F_g = m_t[:, None] * Lg + (3.0 / g)[:, None] * sig_g
+        F_g[np.diag_indices_from(F_g)] += -(m_t + m_z) / g + m_g - 3.0 * sigma_rr / g ** 2
+        out.F_g = F_g
+        return out
+
+    # ------------------------------------------------------------------ equilibrium
+    def residual(self, fl: Fields, load: Load):
+        """Equilibrium residual ``h``, its Jacobian in the unknowns, and the natural scales."""
+        pscale = abs(load.p_i) + float(self.grid.w @ np.abs(fl.local.tau[0] * fl.dvdR / (fl.lam * fl.r ** 2)))
+        h1 = fl.P - load.p_i
+        if load.mode == "stretch":
+            return np.array([h1]), np.array([[fl.P_y[0]]]), np.array([pscale])
+        if load.mode == "force":
+            h2, J2 = fl.N - load.value, fl.N_y
+        else:                                    # closed ends: N = F + pi r_i^2 p_i
+            h2 = fl.N - np.pi * fl.s * load.p_i - load.value
+            J2 = fl.N_y - np.array([np.pi * load.p_i, 0.0])
+        nscale = abs(load.value) + abs(fl.N) + np.pi * fl.s * abs(load.p_i) + 1e-300
+        return np.array([h1, h2]), np.array([fl.P_y, J2]), np.array([pscale, nscale])
+
+    def solve(self, g, load: Load, growth, guess, derivatives="y", time=None) -> Fields:
+        """Equilibrium ``(s, lam)`` for ``g`` under ``load``, from ``guess = (s, lam)``.
+
+        Newton with exact derivatives from the guess; if that fails, a bracketing search along
+        the pressure-radius curve, which also finds the limit point when the pressure is
+        beyond it (:class:`NoEquilibriumError` names both pressures).
+        """
+        s, lam = guess
+        if load.mode == "stretch":
+            lam = load.value
+        with np.errstate(all="ignore"):
+            fl = self._newton(g, load, growth, s, lam)
+            if fl is None:
+                fl = self._bracket(g, load, growth, s, lam, time)
+        if derivatives == "g" or derivatives == "none":
+            fl = self.fields(g, fl.s, fl.lam, growth, derivatives)
+        return fl
+
+    def _newton(self, g, load, growth, s, lam, maxiter=40):
+        x = np.log(s)
+        for _ in range(maxiter):
+            try:
+                fl = self.fields(g, np.exp(x), lam, growth, "y")
+            except FloatingPointError:
+                return None
+            h, J, scale = self.residual(fl, load)
+            if not (np.all(np.isfinite(h)) and np.all(np.isfinite(J))):
+                return None
+            if np.all(np.abs(h) <= 1e-13 * scale):
+                return fl
+            J = J.copy()
+            J[:, 0] *= fl.s                      # unknown ln s instead of s
+            try:
+                d = -np.linalg.solve(J, h)
+            except np.linalg.LinAlgError:
+                return None
+            if not np.all(np.isfinite(d)):
+                return None
+            step = min(1.0, 0.5 / max(abs(d[0]), 1e-300))
+            if len(d) > 1:
+                step = min(step, 0.2 * lam / max(abs(d[1]), 1e-300))
+            x += step * d[0]
+            if len(d) > 1:
+                lam += step * d[1]
+                if lam <= 0:
+                    return None
+            if step == 1.0 and np.all(np.abs(d * np.array([1.0, 1.0 / lam][:len(d)])) < 1e-15):
+                return self.fields(g, np.exp(x), lam, growth, "y")
+        return None
+
+    def _axial(self, g, load, growth, s, lam):
+        """Fields at ``s`` with the axial condition solved for ``lam`` (1-D Newton)."""
+        if load.mode == "stretch":
+            return self.fields(g, s, load.value, growth, "y")
+        for _ in range(60):
+            fl = self.fields(g, s, lam, growth, "y")
+            h, J, scale = self.residual(fl, load)
+            if abs(h[1]) <= 1e-13 * scale[1]:
+                return fl
+            d = -h[1] / J[1, 1]
+            if not np.isfinite(d):
+                break
+            lam = lam + max(-0.5 * lam, min(0.5 * lam, d))
+        raise FloatingPointError("axial equilibrium not found")
+
+    def _bracket(self, g, load, growth, s0, lam0, time):
+        from scipy.optimize import brentq
+
+        lam = [lam0]
+
+        def pressure(x):
+            try:
+                fl = self._axial(g, load, growth, np.exp(x), lam[0])
+            except FloatingPointError:
+                return np.nan, None
+            if not np.isfinite(fl.P):
+                return np.nan, None
+            lam[0] = fl.lam
+            return fl.P, fl
+
+        target = load.p_i
+        x_lo_limit = np.log((1e-3 * self.artery.inner_radius) ** 2)
+        x_hi_limit = np.log((100.0 * self.artery.outer_radius) ** 2)
+        x = float(np.log(s0))
+        P0, _ = pressure(x)
+        if not np.isfinite(P0):
+            x = float(np.log(self.artery.inner_radius ** 2))
+            P0, _ = pressure(x)
+        direction = 1.0 if P0 < target else -1.0
+        dx, best, xa, Pa = 0.02, P0, x, P0
+        while True:
+            xb = xa + direction * dx
+            Pb, _ = pressure(xb)
+            if not np.isfinite(Pb):
+                dx *= 0.3                       # overshoot into overflow: come back closer
+                if dx < 1e-8:
+                    break
+                continue
+            best = max(best, Pb)
+            if (Pb - target) * (Pa - target) <= 0:
+                lo, hi = sorted((xa, xb))
+                x_star = brentq(lambda y: pressure(y)[0] - target, lo, hi, xtol=1e-15, rtol=4e-16)
+                lam0 = lam[0]
+                fl = self._newton(g, load, growth, np.exp(x_star), lam0)
+                return fl if fl is not None else pressure(x_star)[1]
+            if direction > 0 and Pb <= Pa:       # past the maximum of the pressure-radius curve
+                break
+            xa, Pa = xb, Pb
+            dx *= 1.5
+            if not (x_lo_limit < xa < x_hi_limit):
+                break
+        where = f" at t = {time:g}" if time is not None else ""
+        if direction > 0:
+            raise NoEquilibriumError(
+                f"no equilibrium{where}: the internal pressure {target:.6g} kPa exceeds the largest "
+                f"reachable pressure {best:.6g} kPa (limit point of the pressure-radius curve under "
+                f"{load.mode} control); lower the pressure or stiffen the wall",
+                requested=target, largest=best, time=time)
+        raise NoEquilibriumError(
+            f"no equilibrium{where} for the internal pressure {target:.6g} kPa: the wall would "
+            f"collapse (lowest pressure found {Pa:.6g} kPa)", requested=target, largest=None, time=time)

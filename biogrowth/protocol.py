@@ -1,0 +1,121 @@
+"""Loading in time (MODEL.md §5): internal pressure and one axial control."""
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import InvalidInputError
+
+
+class PiecewiseLinear:
+    """``[[t0, v0], [t1, v1], ...]`` interpolated linearly, held constant outside; a number is constant."""
+
+    def __init__(self, points, key: str = "value"):
+        if np.ndim(points) == 0:
+            points = [[0.0, points]]
+        try:
+            pts = [(float(t), float(v)) for t, v in points]
+        except (TypeError, ValueError):
+            raise InvalidInputError(f"{key} must be a number or a list of [time, value] pairs; got {points!r}")
+        if not pts:
+            raise InvalidInputError(f"{key} needs at least one [time, value] pair")
+        if not all(math.isfinite(t) and math.isfinite(v) for t, v in pts):
+            raise InvalidInputError(f"{key} entries must be finite; got {pts}")
+        times = [t for t, _ in pts]
+        if any(b <= a for a, b in zip(times, times[1:])):
+            raise InvalidInputError(f"{key} times must increase strictly; got {times}")
+        self.points = tuple(pts)
+        self._t = np.array(times)
+        self._v = np.array([v for _, v in pts])
+
+    def __call__(self, t):
+        return float(np.interp(t, self._t, self._v))
+
+    def slope(self, t):
+        """Slope on the piece that contains ``t`` (pass a time strictly inside the piece)."""
+        k = np.searchsorted(self._t, t, side="right") - 1
+        if k < 0 or k >= len(self._t) - 1:
+            return 0.0
+        return float((self._v[k + 1] - self._v[k]) / (self._t[k + 1] - self._t[k]))
+
+    @property
+    def breakpoints(self):
+        return list(self._t)
+
+    def to_scene(self):
+        return self.points[0][1] if len(self.points) == 1 else [list(p) for p in self.points]
+
+
+@dataclass(frozen=True)
+class Load:
+    """The load at one instant: pressure and the axial condition, with their rates."""
+
+    p_i: float
+    dp_i: float
+    mode: str            # "stretch", "force" (wall force N) or "closed_end" (end force F)
+    value: float         # lam, N or F
+    rate: float          # its time derivative
+
+
+class Protocol:
+    """Internal pressure ``p_i(t)`` (kPa, piecewise linear) and one axial control.
+
+    ``axial`` is one of (MODEL.md §5, INTERFACE.md):
+
+    * ``{"stretch": lam}`` or ``{"stretch": [[t, lam], ...]}`` -- stretch control;
+    * ``{"stretch": lam, "force_control_from": T}`` -- stretch until ``T``, then hold the wall
+      force ``N`` reached at ``T`` (the paper-like protocol);
+    * ``{"force": [[t, N], ...]}`` -- wall force ``N = 2 pi Int sigma_zz r dr`` (kPa mm^2);
+    * ``{"closed_end_force": [[t, F], ...]}`` -- external end force, ``N = F + pi r_i^2 p_i``.
+    """
+
+    def __init__(self, pressure, axial=None):
+        self.pressure = PiecewiseLinear(pressure, "loading.pressure")
+        axial = {"stretch": 1.0} if axial is None else dict(axial)
+        modes = [k for k in ("stretch", "force", "closed_end_force") if k in axial]
+        unknown = set(axial) - {"stretch", "force", "closed_end_force", "force_control_from"}
+        if unknown or len(modes) != 1:
+            raise InvalidInputError(
+                "loading.axial must have exactly one of 'stretch', 'force', 'closed_end_force' "
+                f"(and 'force_control_from' only with 'stretch'); got {sorted(axial)}")
+        self.mode = {"stretch": "stretch", "force": "force", "closed_end_force": "closed_end"}[modes[0]]
+        self.axial = PiecewiseLinear(axial[modes[0]], f"loading.axial.{modes[0]}")
+        self.force_control_from = axial.get("force_control_from")
+        if self.force_control_from is not None:
+            if self.mode != "stretch":
+                raise InvalidInputError("loading.axial.force_control_from needs 'stretch' control before it")
+            self.force_control_from = float(self.force_control_from)
+            if not math.isfinite(self.force_control_from):
+                raise InvalidInputError("loading.axial.force_control_from must be finite")
+        if self.mode == "stretch" and min(v for _, v in self.axial.points) <= 0:
+            raise InvalidInputError("loading.axial.stretch must be positive")
+
+    def load(self, t: float, t_piece: float | None = None, frozen_force: float | None = None) -> Load:
+        """The load at ``t``; rates are those of the piece containing ``t_piece`` (default ``t``).
+
+        After ``force_control_from`` the axial condition is the wall force ``frozen_force``.
+        """
+        tp = t if t_piece is None else t_piece
+        p, dp = self.pressure(t), self.pressure.slope(tp)
+        if self.force_control_from is not None and tp > self.force_control_from:
+            if frozen_force is None:
+                raise InvalidInputError("the wall force to hold after force_control_from is not known yet")
+            return Load(p, dp, "force", frozen_force, 0.0)
+        return Load(p, dp, self.mode, self.axial(t), self.axial.slope(tp))
+
+    @property
+    def breakpoints(self) -> list[float]:
+        """Times where a rate may jump (the integrator restarts there)."""
+        times = set(self.pressure.breakpoints) | set(self.axial.breakpoints)
+        if self.force_control_from is not None:
+            times.add(self.force_control_from)
+        return sorted(times)
+
+    def to_scene(self) -> dict:
+        key = {"stretch": "stretch", "force": "force", "closed_end": "closed_end_force"}[self.mode]
+        axial = {key: self.axial.to_scene()}
+        if self.force_control_from is not None:
+            axial["force_control_from"] = self.force_control_from
+        return {"pressure": self.pressure.to_scene(), "axial": axial}
