@@ -1,0 +1,171 @@
+"""The semi-discrete growth equation on one interval of constant parameters (MODEL.md §6-7).
+
+Weak form over the grown volume, with GLL quadrature weights ``w`` and ``omega = w dv/dR``::
+
+    sum_j omega_j phi'_j(gdot_d) = sum_j [omega_j (M_j - M_h,j - dpsi/dg_j) - T_j],   j in dof d
+    T = D^T (w kappa_hat g^3 R e^{omega2-omega1} D g)        (gradient term, per layer)
+
+Its natural boundary condition is ``g_R = 0`` at ``R_i`` and ``R_o``; at an interface where both
+layers have ``kappa_hat > 0`` the nodes share one degree of freedom (``g`` continuous) and the
+flux is continuous weakly. Without the gradient term every node evolves on its own and the
+weights cancel: ``phi'(gdot) = M - M_h - dpsi/dg`` pointwise.
+
+The state of the ODE is ``[u, q]``: the degrees of freedom ``u`` of ``g`` and four bookkeeping
+integrals ``q = (external work, dissipation, work of B_g = -M_h, energy of supplied mass)``
+(MODEL.md §7), all per unit reference length. The Jacobian of ``du/dt`` is exact; the
+bookkeeping rows are left zero, as nothing depends on ``q``.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from .errors import SolverError
+from .mechanics import TWO_PI, Fields, Model
+
+N_BOOK = 4
+BOOK_NAMES = ("external_work", "dissipation", "configurational_work", "mass_supply_energy")
+
+
+@dataclass
+class Rates:
+    """Rates at one state."""
+
+    gdot: np.ndarray        # per node
+    udot: np.ndarray        # per degree of freedom
+    sdot: float
+    lamdot: float
+    book: np.ndarray        # (4,) bookkeeping rates
+    energy: float           # stored energy E
+    fields: Fields
+    jac: np.ndarray = None  # d udot / d u
+
+
+class GrowthSystem:
+    """``du/dt = f(u, t)`` for one interval, equilibrium eliminated by Newton at every call."""
+
+    def __init__(self, model: Model, growth, load_at, M_h, guess):
+        self.model, self.growth, self.load_at = model, growth, load_at
+        self.M_h = np.asarray(M_h)
+        self.guess = [float(guess[0]), float(guess[1])]
+        grid = model.grid
+        self._layers = list(zip(model.artery, grid.slices, grid.D))
+        self._P = np.zeros((grid.size, model.n_dof))
+        self._P[np.arange(grid.size), model.dof] = 1.0
+
+    # -------------------------------------------------------------- helpers
+    def g_of(self, u):
+        return u[self.model.dof]
+
+    def equilibrium(self, u, t, derivatives="y"):
+        g = self.g_of(u)
+        if not np.all(np.isfinite(g)) or np.any(g <= 0):
+            raise SolverError(f"the growth factor left (0, inf) at t = {t:g} (min {np.min(g):.3g}, "
+                              f"max {np.max(g):.3g}); tighten rtol or check the growth parameters", time=t)
+        load = self.load_at(t)
+        fl = self.model.solve(g, load, self.growth, self.guess, derivatives, time=t)
+        self.guess = [fl.s, fl.lam]
+        return fl, load
+
+    def _gradient(self, g, jac):
+        """Gradient term ``T`` per node, its Jacobian, and the gradient energy density per node."""
+        m = self.model
+        N = m.grid.size
+        T, e_grad = np.zeros(N), np.zeros(N)
+        dT = np.zeros((N, N)) if jac else None
+        for layer, s, D in self._layers:
+            kh = layer.growth_energy.kappa_hat
+            if kh == 0:
+                continue
+            gs = g[s]
+            gR = D @ gs
+            kappa = m.grid.w[s] * kh * gs ** 3 * m.flux_factor[s]
+            T[s] = D.T @ (kappa * gR)
+            e_grad[s] = 0.5 * kh * np.exp(-2 * m.omega1[s]) * gR ** 2
+            if jac:
+                dT[s, s] = D.T @ (kappa[:, None] * D) + D.T @ np.diag(3 * kappa / gs * gR)
+        return T, dT, e_grad
+
+    def _invert(self, omega, B):
+        """``udot`` with ``sum_{j in d} omega_j phi'_j(udot_d) = B_d`` (Newton; exact at once if quadratic)."""
+        m, dof = self.model, self.model.dof
+        stiff = np.empty_like(omega)
+
+        def assemble(x):
+            force = np.empty_like(omega)
+            for layer, s, _ in self._layers:
+                force[s] = layer.dissipation.force(x[dof[s]])
+                stiff[s] = layer.dissipation.stiffness(x[dof[s]])
+            return (np.bincount(dof, omega * force, m.n_dof),
+                    np.bincount(dof, omega * stiff, m.n_dof), force)
+
+        x = np.zeros(m.n_dof)
+        for _ in range(60):
+            res, Kd, force = assemble(x)
+            dx = (res - B) / Kd
+            x = x - dx
+            if np.all(np.abs(dx) <= 1e-15 * (1 + np.abs(x))):
+                break
+        res, Kd, force = assemble(x)
+        return x, Kd, force
+
+    # -------------------------------------------------------------- the ODE
+    def rates(self, u, t, jac=False) -> Rates:
+        m = self.model
+        fl, load = self.equilibrium(u, t, "g" if jac else "y")
+        g = fl.g
+        omega = m.grid.w * fl.dvdR
+        F = fl.force - self.M_h
+        T, dT, e_grad = self._gradient(g, jac)
+        B = np.bincount(m.dof, omega * F - T, m.n_dof)
+        udot, Kd, phi1 = self._invert(omega, B)
+        gdot = udot[m.dof]
+        # equilibrium unknowns: h(g, y, t) = 0  ->  h_y ydot = -(h_g gdot + h_t)
+        h_y, h_g, h_t = self._constraint_derivatives(fl, load)
+        if load.mode == "stretch":
+            sdot = -(h_g[0] @ gdot + h_t[0]) / h_y[0, 0]
+            lamdot = load.rate
+        else:
+            sdot, lamdot = np.linalg.solve(h_y, -(h_g @ gdot + h_t))
+        W = fl.local.W + e_grad
+        book = TWO_PI * np.array([
+            0.0,
+            omega @ (phi1 * gdot),
+            omega @ (-self.M_h * gdot),
+            omega @ (3.0 * gdot / g * W),
+        ])
+        book[0] = np.pi * fl.lam * load.p_i * sdot + fl.N * lamdot
+        out = Rates(gdot=gdot, udot=udot, sdot=sdot, lamdot=lamdot, book=book,
+                    energy=TWO_PI * float(omega @ W), fields=fl)
+        if jac:
+            F_y = fl.F_y[:1] if load.mode == "stretch" else fl.F_y
+            dydg = -np.linalg.solve(h_y, h_g)
+            dFdg = fl.F_g + F_y.T @ dydg
+            A = omega[:, None] * dFdg - dT
+            A[np.diag_indices_from(A)] += 3.0 * omega / g * (F - phi1)
+            out.jac = (self._P.T @ A @ self._P) / Kd[:, None]
+        return out
+
+    @staticmethod
+    def _constraint_derivatives(fl, load):
+        """``h_y``, ``h_g`` and ``h_t`` of the equilibrium constraint (as in Model.residual)."""
+        if load.mode == "stretch":
+            return np.array([[fl.P_y[0]]]), fl.P_g[None, :], np.array([-load.dp_i])
+        if load.mode == "force":
+            J2, h2t = fl.N_y, -load.rate
+        else:
+            J2 = fl.N_y - np.array([np.pi * load.p_i, 0.0])
+            h2t = -np.pi * fl.s * load.dp_i - load.rate
+        return np.array([fl.P_y, J2]), np.stack([fl.P_g, fl.N_g]), np.array([-load.dp_i, h2t])
+
+    def fun(self, t, y):
+        r = self.rates(y[:self.model.n_dof], t)
+        return np.concatenate([r.udot, r.book])
+
+    def jac(self, t, y):
+        r = self.rates(y[:self.model.n_dof], t, jac=True)
+        n = self.model.n_dof
+        J = np.zeros((n + N_BOOK, n + N_BOOK))
+        J[:n, :n] = r.jac
+        return J

@@ -1,0 +1,173 @@
+"""The typed record of a run: every accepted state, arrays by name, save/load losslessly."""
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+
+import numpy as np
+
+#: name -> (unit, description) of every recorded quantity
+QUANTITIES = {
+    "t": ("-", "time"),
+    "p_i": ("kPa", "internal pressure"),
+    "r_i": ("mm", "deformed inner radius"),
+    "r_o": ("mm", "deformed outer radius"),
+    "lam": ("-", "axial stretch"),
+    "N": ("kPa mm^2", "wall axial force"),
+    "thickness": ("mm", "wall thickness r_o - r_i"),
+    "energy": ("kPa mm^2", "stored energy per unit reference length"),
+    "external_work": ("kPa mm^2", "work of pressure and axial force since t = 0"),
+    "dissipation": ("kPa mm^2", "energy dissipated since onset"),
+    "configurational_work": ("kPa mm^2", "work of B_g = -M_h since onset"),
+    "mass_supply_energy": ("kPa mm^2", "energy brought by supplied mass since onset"),
+    "g": ("-", "growth factor at the nodes"),
+    "gdot": ("1/time", "growth rate at the nodes"),
+    "r": ("mm", "deformed radius at the nodes"),
+    "sigma_rr": ("kPa", "radial Cauchy stress"),
+    "sigma_tt": ("kPa", "hoop Cauchy stress"),
+    "sigma_zz": ("kPa", "axial Cauchy stress"),
+    "sigma_tz": ("kPa", "shear Cauchy stress"),
+    "p": ("kPa", "Lagrange multiplier of incompressibility"),
+    "M": ("kPa", "growth driving force"),
+}
+SCALARS = [k for k in QUANTITIES if k not in ("g", "gdot", "r", "sigma_rr", "sigma_tt", "sigma_zz",
+                                                 "sigma_tz", "p", "M")]
+FIELDS = [k for k in QUANTITIES if k not in SCALARS]
+
+
+@dataclass(frozen=True)
+class State:
+    """One accepted state. Field arrays are per node (``R``), scalars are per unit length."""
+
+    values: dict
+    layer_thickness: dict
+
+    def __getitem__(self, name):
+        return self.values[name]
+
+    @property
+    def t(self) -> float:
+        return self.values["t"]
+
+
+class History:
+    """Accepted states in time order; ``history["g"]`` is a read-only ``(steps, nodes)`` array.
+
+    ``R`` are the referential node radii, ``layers`` the layer names with their node slices.
+    Segments (``segment`` per state) separate intervals between integrator restarts; dense
+    output interpolates within a segment only, never across a kink.
+    """
+
+    def __init__(self, R, layers, slices, meta=None):
+        self.R = np.asarray(R, dtype=float)
+        self.R.setflags(write=False)
+        self.layers = list(layers)
+        self.slices = [slice(int(s.start), int(s.stop)) for s in slices]
+        self.meta = dict(meta or {})
+        self._rows = {k: [] for k in QUANTITIES}
+        self._layer_rows = {name: [] for name in self.layers}
+        self._segment = []
+        self._cache = {}
+
+    # ---------------------------------------------------------------- building
+    def append(self, state: State, segment: int):
+        for k in QUANTITIES:
+            self._rows[k].append(np.asarray(state.values[k], dtype=float))
+        for name in self.layers:
+            self._layer_rows[name].append(float(state.layer_thickness[name]))
+        self._segment.append(int(segment))
+        self._cache.clear()
+
+    # ---------------------------------------------------------------- reading
+    def __len__(self):
+        return len(self._segment)
+
+    def __getitem__(self, name) -> np.ndarray:
+        if name not in self._cache:
+            if name in QUANTITIES:
+                a = np.array(self._rows[name], dtype=float)
+            elif name.startswith("thickness:") and name[10:] in self._layer_rows:
+                a = np.array(self._layer_rows[name[10:]], dtype=float)
+            elif name == "segment":
+                a = np.array(self._segment, dtype=int)
+            else:
+                raise KeyError(f"no quantity {name!r}; known: {sorted(QUANTITIES)} and "
+                               f"{['thickness:' + n for n in self.layers]}")
+            a.setflags(write=False)
+            self._cache[name] = a
+        return self._cache[name]
+
+    @property
+    def t(self):
+        return self["t"]
+
+    def names(self):
+        return list(QUANTITIES) + ["thickness:" + n for n in self.layers]
+
+    def state(self, k) -> State:
+        values = {name: self._rows[name][k] for name in QUANTITIES}
+        return State(values, {n: self._layer_rows[n][k] for n in self.layers})
+
+    def at(self, t, name):
+        """``name`` at time ``t`` by cubic interpolation within the segment containing ``t``.
+
+        ``g`` uses the recorded ``gdot`` (cubic Hermite); other quantities a cubic through the
+        neighbouring states of the same segment (fewer points where the segment is short).
+        """
+        times, seg = self.t, self["segment"]
+        if not times[0] <= t <= times[-1]:
+            raise ValueError(f"t = {t} is outside the recorded interval [{times[0]}, {times[-1]}]")
+        exact = np.flatnonzero(times == t)
+        if exact.size:
+            return np.array(self[name][exact[-1]])
+        k = int(np.searchsorted(times, t) - 1)
+        values = self[name]
+        if seg[k] != seg[k + 1]:            # t falls in a gap between segments (cannot happen)
+            return np.array(values[k])
+        if name == "g":
+            h = times[k + 1] - times[k]
+            x = (t - times[k]) / h
+            g0, g1, d0, d1 = values[k], values[k + 1], self["gdot"][k] * h, self["gdot"][k + 1] * h
+            return ((2 * x ** 3 - 3 * x ** 2 + 1) * g0 + (x ** 3 - 2 * x ** 2 + x) * d0
+                    + (-2 * x ** 3 + 3 * x ** 2) * g1 + (x ** 3 - x ** 2) * d1)
+        idx = [j for j in range(k - 1, k + 3) if 0 <= j < len(times) and seg[j] == seg[k]]
+        ts = times[idx]
+        out = 0.0
+        for a, j in enumerate(idx):
+            basis = np.prod([(t - ts[b]) / (ts[a] - ts[b]) for b in range(len(idx)) if b != a])
+            out = out + basis * values[j]
+        return np.array(out)
+
+    # ---------------------------------------------------------------- files
+    def save(self, path):
+        """Write a lossless ``.npz`` (arrays plus JSON metadata)."""
+        arrays = {k: self[k] for k in QUANTITIES}
+        arrays.update({"thickness:" + n: self["thickness:" + n] for n in self.layers})
+        arrays["segment"] = self["segment"]
+        arrays["R"] = self.R
+        header = {"layers": self.layers, "slices": [[s.start, s.stop] for s in self.slices],
+                  "meta": self.meta}
+        arrays["header"] = np.array(json.dumps(header))
+        with open(path, "wb") as fh:
+            np.savez(fh, **arrays)
+
+    @classmethod
+    def load(cls, path) -> History:
+        with np.load(path, allow_pickle=False) as data:
+            header = json.loads(str(data["header"]))
+            h = cls(data["R"], header["layers"], [slice(a, b) for a, b in header["slices"]],
+                    header["meta"])
+            for k in QUANTITIES:
+                h._rows[k] = list(np.array(data[k]))
+            for n in h.layers:
+                h._layer_rows[n] = [float(v) for v in data["thickness:" + n]]
+            h._segment = [int(v) for v in data["segment"]]
+        return h
+
+    def to_csv(self, path):
+        """One row per state: the scalars, per-layer thickness, and ``g``, ``sigma_tt`` at the ends."""
+        cols = SCALARS + ["thickness:" + n for n in self.layers]
+        header = cols + ["g_inner", "g_outer", "hoop_inner", "hoop_outer"]
+        data = np.column_stack([self[c] for c in cols] + [
+            self["g"][:, 0], self["g"][:, -1], self["sigma_tt"][:, 0], self["sigma_tt"][:, -1]])
+        np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")

@@ -1,0 +1,267 @@
+"""The time-stepper: drives an :class:`Artery` under a :class:`Protocol` (MODEL.md §5-7).
+
+Before ``onset_time`` nothing grows (``g = 1``): the states are equilibria at the event times,
+no time integration. The homeostatic set point ``M_h(R) = M(R, t_h)`` is frozen at
+``homeostatic_time``. From onset the growth ODE (:mod:`biogrowth.evolution`) is integrated by
+an implicit, stiffly stable method with the exact Jacobian and error control, restarted
+exactly at every event: protocol kinks, parameter steps, the switch to force control and the
+requested output times.
+"""
+from __future__ import annotations
+
+import time as _time
+
+import numpy as np
+from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
+
+from .artery import Artery
+from .errors import BiogrowthError, InvalidInputError, SolverError
+from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem
+from .history import History, State
+from .mechanics import TWO_PI, Model
+from .protocol import Protocol
+
+#: time integrators by name: scipy's OdeSolver classes (implicit ones get the exact Jacobian)
+METHODS = {"Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23, "DOP853": DOP853}
+IMPLICIT = {"Radau", "BDF", "LSODA"}
+
+
+class Simulation:
+    """Growth of ``artery`` under ``protocol``.
+
+    ``step()`` takes one accepted step, ``advance(t)`` goes exactly to ``t``, ``iterate(t_end)``
+    yields each accepted :class:`State`, ``run(t_end)`` returns the :class:`History`, and
+    ``steady_state()`` solves the grown equilibrium directly (MODEL.md §6).
+    """
+
+    def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
+                 onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "Radau",
+                 output_times=(), pre_onset_samples: int = 4):
+        t_h, t_on = float(homeostatic_time), float(onset_time)
+        if not (np.isfinite(t_h) and np.isfinite(t_on) and 0 <= t_h <= t_on):
+            raise InvalidInputError(
+                f"growth times must satisfy 0 <= homeostatic_time <= onset_time; got {t_h}, {t_on}")
+        if method not in METHODS:
+            raise InvalidInputError(f"method must be one of {sorted(METHODS)}; got {method!r}")
+        if not (np.isfinite(rtol) and 1e-14 <= rtol < 1):
+            raise InvalidInputError(f"rtol must be in [1e-14, 1); got {rtol!r}")
+        self.artery, self.protocol = artery, protocol
+        self.homeostatic_time, self.onset_time = t_h, t_on
+        self.rtol, self.method = float(rtol), method
+        self.output_times = sorted(float(t) for t in output_times)
+        self.pre_onset_samples = int(pre_onset_samples)
+        self.model = Model(artery, nodes_per_layer)
+        m = self.model
+        self.history = History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
+                               meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer})
+        self.t = 0.0
+        self.u = np.ones(m.n_dof)
+        self.q = np.zeros(N_BOOK)
+        self.guess = (artery.inner_radius ** 2, 1.0)
+        self.M_h = None
+        self.N_frozen = None
+        self.steps = 0
+        self.wall_time = 0.0
+        self._solver = None
+        self._system = None
+        self._segment = 0
+        self._E0 = None
+        self._record_equilibrium(0.0, 0.0)
+
+    # ------------------------------------------------------------------ events and loads
+    def events(self, t_end):
+        times = {0.0, self.homeostatic_time, self.onset_time, float(t_end)}
+        times |= set(self.protocol.breakpoints) | set(self.output_times)
+        for layer in self.artery:
+            times |= set(layer.growth_energy.breakpoints())
+        return sorted(t for t in times if 0.0 <= t <= t_end)
+
+    def _laws(self, t_mid):
+        return [layer.growth_energy.frozen(t_mid) for layer in self.artery]
+
+    def _load_at(self, t_mid):
+        return lambda t: self.protocol.load(t, t_mid, self.N_frozen)
+
+    # ------------------------------------------------------------------ recording
+    def _state(self, fl, load, gdot, energy, e_grad=None):
+        m = self.model
+        loc = fl.local
+        r = fl.r
+        values = {
+            "t": self.t, "p_i": load.p_i, "r_i": float(r[0]), "r_o": float(r[-1]), "lam": fl.lam,
+            "N": fl.N, "thickness": float(r[-1] - r[0]), "energy": energy,
+            "g": fl.g.copy(), "gdot": gdot.copy(), "r": r.copy(), "sigma_rr": fl.sigma_rr.copy(),
+            "sigma_tt": fl.sigma_rr + loc.tau[0], "sigma_zz": fl.sigma_rr + loc.tau[1],
+            "sigma_tz": m.shear(fl), "p": fl.p.copy(), "M": fl.M.copy(),
+        }
+        for name, value in zip(BOOK_NAMES, self.q):
+            values[name] = float(value)
+        thick = {layer.name: float(r[s.stop - 1] - r[s.start]) for layer, s in zip(self.artery, m.grid.slices)}
+        for key, v in values.items():
+            if not np.all(np.isfinite(v)):
+                raise SolverError(f"non-finite {key} at t = {self.t:g}", time=self.t, history=self.history)
+        return State(values, thick)
+
+    def _record_equilibrium(self, t, t_mid):
+        """Equilibrium at ``t`` with ``g`` as it is (no growth before onset)."""
+        m = self.model
+        load = self._load_at(t_mid)(t)
+        g = self.u[m.dof]
+        fl = m.solve(g, load, self._laws(t_mid), self.guess, "y", time=t)
+        self.guess = (fl.s, fl.lam)
+        energy = TWO_PI * float(m.grid.w @ (fl.local.W * fl.dvdR))
+        if self._E0 is None:
+            self._E0 = energy
+        self.t = t
+        self.q[0] = energy - self._E0      # elastic loading: the external work is the energy stored
+        state = self._state(fl, load, np.zeros(m.grid.size), energy)
+        self.history.append(state, self._segment)
+        self._on_event(t, fl)
+        return state
+
+    def _on_event(self, t, fl):
+        if t == self.homeostatic_time and self.M_h is None:
+            self.M_h = fl.M.copy()
+        fc = self.protocol.force_control_from
+        if fc is not None and t == fc and self.N_frozen is None:
+            self.N_frozen = fl.N
+
+    # ------------------------------------------------------------------ stepping
+    def step(self, t_end):
+        """Take one accepted step towards ``t_end``; returns the new :class:`State` (None at the end)."""
+        if self.t >= t_end:
+            return None
+        start = _time.perf_counter()
+        try:
+            events = self.events(t_end)
+            t_next = next(t for t in events if t > self.t)
+            if self.t < self.onset_time:
+                t_prev = max(t for t in events if t <= self.t)
+                dt = (t_next - t_prev) / max(1, self.pre_onset_samples)
+                k = np.floor((self.t - t_prev) / dt + 1e-9) + 1
+                target = t_next if k >= self.pre_onset_samples else t_prev + k * dt
+                if self.t == t_prev:
+                    self._segment += 1
+                state = self._record_equilibrium(target, 0.5 * (t_prev + t_next))
+            else:
+                state = self._integrate_step(t_next)
+        except BiogrowthError as err:
+            if isinstance(err, SolverError) and err.history is None:
+                err.history = self.history
+            raise
+        finally:
+            self.wall_time += _time.perf_counter() - start
+        self.steps += 1
+        return state
+
+    def _integrate_step(self, t_next):
+        m, n = self.model, self.model.n_dof
+        if self._solver is None:
+            if self.M_h is None:
+                raise InvalidInputError("the homeostatic set point is not known: homeostatic_time was not reached")
+            t_mid = 0.5 * (self.t + t_next)
+            self._system = GrowthSystem(m, self._laws(t_mid), self._load_at(t_mid), self.M_h, self.guess)
+            y0 = np.concatenate([self.u, self.q])
+            escale = max(abs(self.history["energy"][-1]), 1e-30)
+            atol = np.concatenate([np.full(n, self.rtol), np.full(N_BOOK, 1e-3 * self.rtol * escale)])
+            kwargs = dict(rtol=self.rtol, atol=atol)
+            if self.method in IMPLICIT:
+                kwargs["jac"] = self._system.jac
+            self._solver = METHODS[self.method](self._system.fun, self.t, y0, t_next, **kwargs)
+            self._segment += 1
+        solver = self._solver
+        message = solver.step()
+        if solver.status == "failed":
+            self._solver = None
+            raise SolverError(f"time integration failed at t = {solver.t:g}: {message}; the history up "
+                              f"to there is kept (try a smaller rtol or method='Radau')",
+                              time=solver.t, history=self.history)
+        self.t = float(solver.t)
+        self.u = solver.y[:n].copy()
+        self.q = solver.y[n:].copy()
+        rates = self._system.rates(self.u, self.t)
+        self.guess = (rates.fields.s, rates.fields.lam)
+        state = self._state(rates.fields, self._system.load_at(self.t), rates.gdot, rates.energy)
+        self.history.append(state, self._segment)
+        if solver.status == "finished":
+            self._solver = None
+            self.t = t_next
+            self._on_event(t_next, rates.fields)
+        return state
+
+    def advance(self, t):
+        """Integrate exactly to ``t`` (an event is placed there); returns the state at ``t``."""
+        t = float(t)
+        if t < self.t:
+            raise InvalidInputError(f"cannot advance backwards from t = {self.t} to {t}")
+        if t not in self.output_times:
+            self.output_times = sorted(self.output_times + [t])
+            self._solver = None          # restart exactly from the last accepted state
+        while self.t < t:
+            self.step(t)
+        return self.history.state(len(self.history) - 1)
+
+    def iterate(self, t_end):
+        """Yield every accepted state up to ``t_end``."""
+        while self.t < t_end:
+            yield self.step(t_end)
+
+    def run(self, t_end) -> History:
+        """Run to ``t_end`` and return the :class:`History`."""
+        for _ in self.iterate(t_end):
+            pass
+        self.history.meta.update(steps=self.steps, wall_s=self.wall_time)
+        return self.history
+
+    # ------------------------------------------------------------------ steady state
+    def steady_state(self, t=None, guess=None) -> State:
+        """The grown equilibrium ``M - M_h - dpsi/dg + div = 0`` under the load at ``t``, by Newton.
+
+        ``t`` defaults to the current time; the set point ``M_h`` (and a frozen wall force) must
+        be known, i.e. the simulation must have passed ``homeostatic_time``
+        (and ``force_control_from``); if not, it is advanced there first (no growth before onset).
+        """
+        t = self.t if t is None else float(t)
+        need = [self.homeostatic_time]
+        if self.protocol.force_control_from is not None:
+            need.append(self.protocol.force_control_from)
+        probe = Simulation(self.artery, self.protocol, homeostatic_time=self.homeostatic_time,
+                           onset_time=self.onset_time, nodes_per_layer=self.model.nodes_per_layer,
+                           rtol=self.rtol, method=self.method) if self.M_h is None or (
+            len(need) > 1 and self.N_frozen is None) else self
+        if probe is not self:
+            if max(need) > self.onset_time:
+                raise InvalidInputError("the steady state needs the wall force frozen at force_control_from, "
+                                        "which is after onset: run the simulation past it first")
+            probe.advance(max(need))
+        t_piece = t if t > 0 else 0.0
+        system = GrowthSystem(self.model, self._laws(t_piece + 1e-12), lambda tt: self.protocol.load(
+            tt, t_piece + 1e-12, probe.N_frozen), probe.M_h, self.guess)
+        u = (self.u if guess is None else np.asarray(guess, dtype=float)).copy()
+        r = system.rates(u, t, jac=True)
+        norm = np.linalg.norm(r.udot)
+        for _ in range(100):
+            if norm <= 1e-13 * (1 + np.abs(r.jac).max()):
+                break
+            du = np.linalg.solve(r.jac, -r.udot)
+            step = 1.0
+            while True:
+                trial = u + step * du
+                try:
+                    rt = system.rates(trial, t, jac=True) if np.all(trial > 0) else None
+                except BiogrowthError:
+                    rt = None
+                if rt is not None and np.linalg.norm(rt.udot) < (1 - 1e-4 * step) * norm:
+                    break
+                step *= 0.5
+                if step < 1e-10:
+                    raise SolverError(f"the steady state at t = {t:g} was not found (Newton stalled at "
+                                      f"|gdot| = {norm:.3g}); try a guess closer to it", time=t)
+            u, r, norm = trial, rt, np.linalg.norm(rt.udot)
+        else:
+            raise SolverError(f"the steady state at t = {t:g} did not converge", time=t)
+        saved = self.t, self.q
+        self.t, self.q = t, np.zeros(N_BOOK)
+        state = self._state(r.fields, system.load_at(t), r.gdot, r.energy)
+        self.t, self.q = saved
+        return state
