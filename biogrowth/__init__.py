@@ -1,0 +1,25 @@
+"""biogrowth: nonlinear mechanics of arterial growth (Kumar & Yavari).
+
+A thick-walled, incompressible, fibre-reinforced tube with eigenstrains and isotropic bulk
+growth ``F_g = g I``, driven by a growth law from the Lagrange-d'Alembert principle.
+The equations solved are those of ``MODEL.md``; see ``docs/formulation.md``.
+"""
+from .artery import Artery, Layer
+from .constitutive import (ConstantEigenstrain, DissipationPotential, EigenstrainField, ElasticEnergy,
+                           ElasticSum, GrowthEnergy, HGO, LinearEigenstrain, Monoclinic, NeoHookean,
+                           QuadraticDissipation, QuadraticGrowthEnergy, Schedule)
+from .errors import BiogrowthError, InvalidInputError, NoEquilibriumError, SolverError
+from .history import History, State
+from .protocol import Protocol
+from .scene import load_scene, run_scene
+from .simulation import METHODS, Simulation
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Artery", "Layer", "ElasticEnergy", "ElasticSum", "NeoHookean", "HGO", "Monoclinic",
+    "GrowthEnergy", "QuadraticGrowthEnergy", "Schedule", "DissipationPotential",
+    "QuadraticDissipation", "EigenstrainField", "ConstantEigenstrain", "LinearEigenstrain",
+    "Protocol", "Simulation", "METHODS", "History", "State", "load_scene", "run_scene",
+    "BiogrowthError", "InvalidInputError", "NoEquilibriumError", "SolverError",
+]
