@@ -217,10 +217,13 @@ class Simulation:
     def steady_state(self, t=None, guess=None) -> State:
         """The grown equilibrium ``M - M_h - dpsi/dg + div = 0`` under the load at ``t``, by Newton.
 
-        ``t`` defaults to the current time; the set point ``M_h`` (and a frozen wall force) must
+        ``t`` defaults to the current time once past onset; the set point ``M_h`` (and a frozen wall force) must
         be known, i.e. the simulation must have passed ``homeostatic_time``
         (and ``force_control_from``); if not, it is advanced there first (no growth before onset).
         """
+        if t is None and self.t < self.onset_time:
+            raise InvalidInputError("steady_state() needs the time of the load (t=...) until the "
+                                    "simulation has run past onset_time")
         t = self.t if t is None else float(t)
         need = [self.homeostatic_time]
         if self.protocol.force_control_from is not None:
