@@ -11,7 +11,8 @@ from .constitutive import (ConstantEigenstrain, DissipationPotential, Eigenstrai
 from .errors import BiogrowthError, InvalidInputError, NoEquilibriumError, SolverError
 from .history import History, State
 from .protocol import Protocol
-from .scene import load_scene, run_scene
+from .registry import register_law
+from .scene import Scene, load_scene, run_scene
 from .simulation import METHODS, Simulation
 
 __version__ = "0.1.0"
@@ -20,6 +21,6 @@ __all__ = [
     "Artery", "Layer", "ElasticEnergy", "ElasticSum", "NeoHookean", "HGO", "Monoclinic",
     "GrowthEnergy", "QuadraticGrowthEnergy", "Schedule", "DissipationPotential",
     "QuadraticDissipation", "EigenstrainField", "ConstantEigenstrain", "LinearEigenstrain",
-    "Protocol", "Simulation", "METHODS", "History", "State", "load_scene", "run_scene",
+    "Protocol", "Simulation", "Scene", "register_law", "METHODS", "History", "State", "load_scene", "run_scene",
     "BiogrowthError", "InvalidInputError", "NoEquilibriumError", "SolverError",
 ]

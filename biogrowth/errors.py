@@ -7,7 +7,15 @@ class BiogrowthError(Exception):
 
 
 class InvalidInputError(BiogrowthError, ValueError):
-    """A parameter, a scene key or a protocol breaks a rule (the message names the key and the rule)."""
+    """A parameter, a scene key or a protocol breaks a rule (the message names the key and the rule).
+
+    ``key`` is the parameter's name when one parameter is at fault, so that a scene reader can
+    prefix its path (``layers.0.elastic.mu``).
+    """
+
+    def __init__(self, message, *, key=None):
+        super().__init__(message)
+        self.key = key
 
 
 class NoEquilibriumError(BiogrowthError):

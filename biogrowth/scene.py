@@ -4,15 +4,15 @@ from __future__ import annotations
 import json
 from importlib import resources
 from pathlib import Path
-from typing import Annotated, Literal, Union
+from typing import Union
 
 import numpy as np
 import yaml
 from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
 
 from .artery import Artery, Layer
-from .constitutive import HGO, NeoHookean, QuadraticDissipation, QuadraticGrowthEnergy
 from .errors import InvalidInputError
+from .registry import build_law, law_to_scene, suggest
 from .protocol import Protocol
 from .simulation import METHODS, Simulation
 
@@ -22,50 +22,6 @@ Series = Union[Number, list[tuple[Number, Number]]]
 
 class _Strict(BaseModel):
     model_config = ConfigDict(extra="forbid", frozen=True)
-
-
-class HGOModel(_Strict):
-    law: Literal["hgo"]
-    mu: float = Field(gt=0, description="matrix shear modulus (kPa)")
-    k1: float = Field(ge=0, description="fibre stiffness (kPa)")
-    k2: float = Field(ge=0, description="fibre exponential stiffening (-)")
-    fiber_angles: tuple[float, float] = Field(description="fibre angles from the circumferential direction (deg)")
-    tension_only: bool = False
-
-    @field_validator("fiber_angles")
-    @classmethod
-    def _angles(cls, v):
-        if not all(-90 <= a <= 90 for a in v):
-            raise ValueError("angles must lie in [-90, 90] degrees")
-        return v
-
-    def build(self):
-        return HGO(self.mu, self.k1, self.k2, self.fiber_angles, self.tension_only)
-
-
-class NeoHookeanModel(_Strict):
-    law: Literal["neo-hookean"]
-    mu: float = Field(gt=0, description="shear modulus (kPa)")
-
-    def build(self):
-        return NeoHookean(self.mu)
-
-
-class QuadraticGrowthModel(_Strict):
-    law: Literal["quadratic"] = "quadratic"
-    kappa_g: Series = Field(description="growth modulus (kPa), or steps [[t, value], ...]")
-    kappa_hat: float = Field(0.0, ge=0, description="gradient modulus (kPa mm^2)")
-
-    def build(self):
-        return QuadraticGrowthEnergy(self.kappa_g, self.kappa_hat)
-
-
-class QuadraticDissipationModel(_Strict):
-    law: Literal["quadratic"] = "quadratic"
-    K: float = Field(gt=0, description="dissipation modulus (kPa time)")
-
-    def build(self):
-        return QuadraticDissipation(self.K)
 
 
 class LinearFieldModel(_Strict):
@@ -82,9 +38,9 @@ class LayerModel(_Strict):
     name: str
     inner_radius: float = Field(gt=0, description="mm")
     outer_radius: float = Field(gt=0, description="mm")
-    elastic: Annotated[Union[HGOModel, NeoHookeanModel], Field(discriminator="law")]
-    growth_energy: QuadraticGrowthModel
-    dissipation: QuadraticDissipationModel
+    elastic: dict = Field(description="an elastic law: {law: hgo | neo-hookean | ..., parameters}")
+    growth_energy: dict = Field(description="a growth energy: {law: quadratic, kappa_g, kappa_hat}")
+    dissipation: dict = Field(description="a dissipation potential: {law: quadratic, K}")
     eigenstrain: EigenstrainModel = EigenstrainModel()
 
     @model_validator(mode="after")
@@ -93,12 +49,17 @@ class LayerModel(_Strict):
             raise ValueError("inner_radius must be less than outer_radius")
         return self
 
-    def build(self):
+    def build(self, where: str):
         def field(v):
             return v.model_dump() if isinstance(v, LinearFieldModel) else v
-        return Layer(self.inner_radius, self.outer_radius, self.elastic.build(), self.growth_energy.build(),
-                     self.dissipation.build(), field(self.eigenstrain.omega1), field(self.eigenstrain.omega2),
-                     self.name)
+        laws = {kind: build_law(kind, getattr(self, kind), f"{where}.{kind}")
+                for kind in ("elastic", "growth_energy", "dissipation")}
+        try:
+            return Layer(self.inner_radius, self.outer_radius, laws["elastic"], laws["growth_energy"],
+                         laws["dissipation"], field(self.eigenstrain.omega1), field(self.eigenstrain.omega2),
+                         self.name)
+        except InvalidInputError as err:
+            raise InvalidInputError(f"{where}: {err}") from None
 
 
 class AxialModel(_Strict):
@@ -109,7 +70,7 @@ class AxialModel(_Strict):
 
 
 class LoadingModel(_Strict):
-    pressure: list[tuple[float, float]]
+    pressure: Series
     axial: AxialModel = AxialModel(stretch=1.0)
 
 
@@ -157,16 +118,40 @@ class Scene:
     def __init__(self, model: SceneModel):
         self.model = model
         self.name = model.name
-        self.artery = Artery([layer.build() for layer in model.layers])
-        self.protocol = Protocol([list(p) for p in model.loading.pressure],
-                                 {k: v for k, v in model.loading.axial.model_dump().items() if v is not None})
+        self.artery = Artery([layer.build(f"layers.{k}") for k, layer in enumerate(model.layers)])
+        axial = {k: v for k, v in model.loading.axial.model_dump().items() if v is not None}
+        self.protocol = Protocol(model.loading.pressure, axial)
         self.run = model.run
         self.growth = model.growth
+
+    @classmethod
+    def from_objects(cls, name, artery: Artery, protocol: Protocol, *, homeostatic_time, onset_time,
+                     **run) -> "Scene":
+        """The scene of objects built in code (``run`` takes the keys of the ``run`` section)."""
+        return load_scene(scene_dict(name, artery, protocol, homeostatic_time, onset_time, **run))
+
+    def to_dict(self) -> dict:
+        """The scene mapping that rebuilds this scene (the round trip of ``load_scene``)."""
+        return scene_dict(self.name, self.artery, self.protocol, self.growth.homeostatic_time,
+                          self.growth.onset_time, **self.run.model_dump())
 
     def simulation(self) -> Simulation:
         return Simulation(self.artery, self.protocol, homeostatic_time=self.growth.homeostatic_time,
                           onset_time=self.growth.onset_time, nodes_per_layer=self.run.nodes_per_layer,
                           rtol=self.run.rtol, method=self.run.method, output_times=self.run.output_times)
+
+
+def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset_time, **run) -> dict:
+    """Write objects as a scene mapping (INTERFACE.md schema)."""
+    layers = [{
+        "name": layer.name, "inner_radius": layer.inner_radius, "outer_radius": layer.outer_radius,
+        "elastic": law_to_scene(layer.elastic), "growth_energy": law_to_scene(layer.growth_energy),
+        "dissipation": law_to_scene(layer.dissipation),
+        "eigenstrain": {"omega1": layer.omega1.to_scene(), "omega2": layer.omega2.to_scene()},
+    } for layer in artery]
+    return {"name": name, "layers": layers, "loading": protocol.to_scene(),
+            "growth": {"homeostatic_time": float(homeostatic_time), "onset_time": float(onset_time)},
+            "run": RunModel(**run).model_dump()}
 
 
 def builtin_scenes() -> list[str]:
@@ -202,8 +187,14 @@ def load_scene(source) -> Scene:
     except ValidationError as err:
         first = err.errors()[0]
         key = ".".join(str(p) for p in first["loc"]) or "(scene)"
-        raise InvalidInputError(f"invalid scene: {key}: {first['msg']}") from None
+        hint = suggest(first["loc"][-1], _KEYS) if first["type"] == "extra_forbidden" else ""
+        raise InvalidInputError(f"invalid scene: {key}: {first['msg']}{hint}") from None
     return Scene(model)
+
+
+#: every key of the scene schema, for near-miss suggestions
+_KEYS = sorted({name for m in (SceneModel, LayerModel, LoadingModel, AxialModel, GrowthModel, RunModel,
+                               EigenstrainModel, LinearFieldModel) for name in m.model_fields})
 
 
 def _summary_row(state, artery, t=None) -> dict:

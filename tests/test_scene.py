@@ -54,9 +54,9 @@ def test_run_scene_structure_and_values():
 
 @pytest.mark.parametrize("path, value, key", [
     (("layers", 0, "outer_radius"), 0.5, "layers.0"),
-    (("layers", 0, "elastic", "mu"), -1.0, "layers.0.elastic.hgo.mu"),
+    (("layers", 0, "elastic", "mu"), -1.0, "layers.0.elastic.mu"),
     (("layers", 0, "dissipation", "K"), 0.0, "layers.0.dissipation.K"),
-    (("layers", 0, "elastic", "fiber_angles"), [120.0, 0.0], "layers.0.elastic.hgo.fiber_angles"),
+    (("layers", 0, "elastic", "fiber_angles"), [120.0, 0.0], "layers.0.elastic.fiber_angles"),
     (("growth", "onset_time"), 2.0, "(scene)"),
     (("run", "rtol"), 10.0, "run.rtol"),
 ])
@@ -105,3 +105,68 @@ def test_cli_invalid_scene_exit_code(tmp_path):
     assert proc.returncode == 2
     assert len(proc.stderr.strip().splitlines()) == 1 and "K" in proc.stderr
     assert not (out / "summary.json").exists()
+
+
+@pytest.mark.parametrize("name", builtin_scenes())
+def test_builtin_scenes_round_trip(name):
+    scene = load_scene(name)
+    again = load_scene(scene.to_dict())
+    assert again.to_dict() == scene.to_dict()
+    assert repr(again.artery) == repr(scene.artery)
+
+
+def test_objects_write_themselves_as_a_scene():
+    layer = bg.Layer(0.71, 0.97, bg.NeoHookean(3.0), bg.QuadraticGrowthEnergy([[0, 100.0], [20, 1.0]]),
+                     bg.QuadraticDissipation(30.0), omega2={"a": -1.9, "b": 1.54}, name="media")
+    protocol = bg.Protocol([[0, 0], [5, 0.7]], {"closed_end_force": [[0, 0.0], [5, 1.0]]})
+    scene = bg.scene.Scene.from_objects("code", bg.Artery([layer]), protocol, homeostatic_time=5,
+                                        onset_time=5, end_time=6, output_times=[5, 6])
+    d = scene.to_dict()
+    assert d["layers"][0]["growth_energy"]["kappa_g"] == [[0.0, 100.0], [20.0, 1.0]]
+    assert d["layers"][0]["eigenstrain"]["omega2"] == {"a": -1.9, "b": 1.54}
+    assert d["loading"]["axial"] == {"closed_end_force": [[0.0, 0.0], [5.0, 1.0]]}
+    assert load_scene(d).to_dict() == d
+
+
+@pytest.mark.parametrize("mutate, message", [
+    (lambda s: s["layers"][0]["elastic"].update(law="hgoo"), "did you mean 'hgo'"),
+    (lambda s: s["layers"][0]["elastic"].update(mue=1.0), "did you mean 'mu'"),
+    (lambda s: s["run"].update(output_time=[1.0]), "did you mean 'output_times'"),
+])
+def test_near_names_are_suggested(mutate, message):
+    scene = copy.deepcopy(SMALL)
+    mutate(scene)
+    with pytest.raises(bg.InvalidInputError, match=message):
+        load_scene(scene)
+
+
+def test_a_users_law_joins_the_registry():
+    from biogrowth.registry import register_law
+
+    class MooneyRivlin(bg.ElasticEnergy):
+        law = "mooney-rivlin-test"
+
+        def __init__(self, c1: float, c2: float):
+            self.c1, self.c2 = c1, c2
+
+        def energy(self, I):
+            return self.c1 * (I[0] - 3) + self.c2 * (I[1] - 3)
+
+        def gradient(self, I):
+            W = np.zeros_like(I)
+            W[0], W[1] = self.c1, self.c2
+            return W
+
+        def hessian(self, I):
+            return np.zeros((9,) + I.shape)
+
+        def parameters(self):
+            return {"c1": self.c1, "c2": self.c2}
+
+    register_law("elastic", "mooney-rivlin-test", MooneyRivlin)
+    scene = copy.deepcopy(SMALL)
+    scene["layers"][0]["elastic"] = {"law": "mooney-rivlin-test", "c1": 1.0, "c2": 0.2}
+    scene["loading"]["pressure"] = [[0, 0.0], [5, 0.5], [10, 0.6]]
+    summary = bg.run_scene(scene)
+    assert summary["outputs"][-1]["g_inner"] > 1.0
+    assert load_scene(scene).to_dict()["layers"][0]["elastic"] == {"law": "mooney-rivlin-test", "c1": 1.0, "c2": 0.2}

@@ -49,7 +49,7 @@ class QuadraticDissipation(DissipationPotential):
 
     def __init__(self, K: float):
         if not np.isfinite(K) or K <= 0:
-            raise InvalidInputError(f"K must be finite and positive; got {K!r}")
+            raise InvalidInputError(f"K must be finite and positive; got {K!r}", key="K")
         self.K = float(K)
 
     def potential(self, rate):

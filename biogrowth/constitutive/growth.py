@@ -117,12 +117,12 @@ class QuadraticGrowthEnergy(GrowthEnergy):
 
     law = "quadratic"
 
-    def __init__(self, kappa_g, kappa_hat: float = 0.0):
+    def __init__(self, kappa_g: float | list[tuple[float, float]], kappa_hat: float = 0.0):
         self.kappa_g = kappa_g if isinstance(kappa_g, Schedule) else Schedule(kappa_g)
         if any(v < 0 for v in self.kappa_g.values):
-            raise InvalidInputError(f"kappa_g must be non-negative; got {self.kappa_g.values}")
+            raise InvalidInputError(f"kappa_g must be non-negative; got {self.kappa_g.values}", key="kappa_g")
         if not np.isfinite(kappa_hat) or kappa_hat < 0:
-            raise InvalidInputError(f"kappa_hat must be finite and non-negative; got {kappa_hat!r}")
+            raise InvalidInputError(f"kappa_hat must be finite and non-negative; got {kappa_hat!r}", key="kappa_hat")
         self.kappa_hat = float(kappa_hat)
 
     def _k(self):

@@ -19,15 +19,16 @@ class HGO(ElasticEnergy):
 
     law = "hgo"
 
-    def __init__(self, mu: float, k1: float, k2: float, fiber_angles=(29.0, -29.0),
+    def __init__(self, mu: float, k1: float, k2: float, fiber_angles: tuple[float, float] = (29.0, -29.0),
                  tension_only: bool = False):
         for name, value, ok in (("mu", mu, mu > 0), ("k1", k1, k1 >= 0), ("k2", k2, k2 >= 0)):
             if not np.isfinite(value) or not ok:
                 rule = "positive" if name == "mu" else "non-negative"
-                raise InvalidInputError(f"{name} must be finite and {rule}; got {value!r}")
+                raise InvalidInputError(f"{name} must be finite and {rule}; got {value!r}", key=name)
         angles = tuple(float(a) for a in fiber_angles)
         if len(angles) != 2 or not all(-90.0 <= a <= 90.0 for a in angles):
-            raise InvalidInputError(f"fiber_angles must be two angles in [-90, 90] degrees; got {fiber_angles!r}")
+            raise InvalidInputError(f"fiber_angles must be two angles in [-90, 90] degrees; got {fiber_angles!r}",
+                                    key="fiber_angles")
         self.mu, self.k1, self.k2 = float(mu), float(k1), float(k2)
         self.tension_only = bool(tension_only)
         # isotropic when k1 = 0: the fibre invariants need not be computed at all

@@ -57,7 +57,8 @@ class Monoclinic(ElasticEnergy):
             raise TypeError("Monoclinic needs a callable energy(I)")
         angles = tuple(float(a) for a in fiber_angles)
         if len(angles) != 2 or not all(-90.0 <= a <= 90.0 for a in angles):
-            raise InvalidInputError(f"fiber_angles must be two angles in [-90, 90] degrees; got {fiber_angles!r}")
+            raise InvalidInputError(f"fiber_angles must be two angles in [-90, 90] degrees; got {fiber_angles!r}",
+                                    key="fiber_angles")
         self.fiber_angles = angles
         self.name = name
         self._energy, self._gradient, self._hessian = energy, gradient, hessian

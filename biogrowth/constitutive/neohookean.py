@@ -18,7 +18,7 @@ class NeoHookean(ElasticEnergy):
 
     def __init__(self, mu: float):
         if not np.isfinite(mu) or mu <= 0:
-            raise InvalidInputError(f"mu must be a finite positive shear modulus (kPa); got {mu!r}")
+            raise InvalidInputError(f"mu must be a finite positive shear modulus (kPa); got {mu!r}", key="mu")
         self.mu = float(mu)
 
     def energy(self, I):

@@ -1,0 +1,108 @@
+"""Law names in scene files (``law: hgo``) resolve here; a user's own law joins the same way.
+
+A law is registered with its class; its scene parameters are the keyword arguments of the
+constructor (types from the annotations, defaults from the signature), so a new law needs no
+schema of its own::
+
+    biogrowth.register_law("elastic", "mooney-rivlin", MooneyRivlin)
+
+Physical rules (``mu > 0``, angles within [-90, 90], ...) are checked by the constructors, so a
+law built in Python and one read from a file obey the same rules.
+"""
+from __future__ import annotations
+
+import difflib
+import inspect
+import typing
+from typing import Any
+
+from pydantic import ConfigDict, ValidationError, create_model
+
+from .constitutive import (HGO, DissipationPotential, ElasticEnergy, GrowthEnergy, NeoHookean,
+                           QuadraticDissipation, QuadraticGrowthEnergy)
+from .errors import InvalidInputError
+
+BASES = {"elastic": ElasticEnergy, "growth_energy": GrowthEnergy, "dissipation": DissipationPotential}
+_LAWS: dict[str, dict[str, type]] = {kind: {} for kind in BASES}
+_MODELS: dict[tuple[str, str], type] = {}
+
+
+def register_law(kind: str, name: str, cls: type) -> type:
+    """Make ``law: name`` in the ``kind`` section of a layer build ``cls(**parameters)``."""
+    if kind not in BASES:
+        raise InvalidInputError(f"kind must be one of {sorted(BASES)}; got {kind!r}")
+    if not (isinstance(cls, type) and issubclass(cls, BASES[kind])):
+        raise InvalidInputError(f"a {kind} law must subclass {BASES[kind].__name__}; got {cls!r}")
+    _LAWS[kind][name] = cls
+    _MODELS.pop((kind, name), None)
+    return cls
+
+
+def laws(kind: str) -> dict[str, type]:
+    """Registered laws of one kind, by name."""
+    return dict(_LAWS[kind])
+
+
+def suggest(word: str, choices) -> str:
+    """``"; did you mean 'x'?"`` for a near miss, else ``""``."""
+    close = difflib.get_close_matches(str(word), list(choices), n=1, cutoff=0.6)
+    return f"; did you mean {close[0]!r}?" if close else ""
+
+
+def parameter_model(kind: str, name: str):
+    """The pydantic model of a law's scene parameters, built from its constructor signature."""
+    key = (kind, name)
+    if key not in _MODELS:
+        cls = _LAWS[kind][name]
+        fields = {"law": (str, name)}
+        try:
+            hints = typing.get_type_hints(cls.__init__)
+        except Exception:                           # unresolvable annotations: accept any value
+            hints = {}
+        for p in list(inspect.signature(cls.__init__).parameters.values())[1:]:
+            if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
+                continue
+            annotation = hints.get(p.name, Any)
+            default = p.default if p.default is not inspect.Parameter.empty else ...
+            fields[p.name] = (annotation, default)
+        _MODELS[key] = create_model(f"{cls.__name__}Parameters", __config__=ConfigDict(extra="forbid"),
+                                    **fields)
+    return _MODELS[key]
+
+
+def build_law(kind: str, spec: dict, where: str):
+    """Build a law from its scene mapping; errors name ``where`` (the key path) and the rule."""
+    if not isinstance(spec, dict):
+        raise InvalidInputError(f"{where} must be a mapping with a 'law' key; got {spec!r}")
+    name = spec.get("law")
+    if name not in _LAWS[kind]:
+        known = sorted(_LAWS[kind])
+        raise InvalidInputError(f"{where}.law: unknown {kind} law {name!r}{suggest(name, known)} "
+                                f"(known: {', '.join(known)})")
+    model = parameter_model(kind, name)
+    try:
+        params = model.model_validate(spec)
+    except ValidationError as err:
+        first = err.errors()[0]
+        key = ".".join(str(p) for p in first["loc"])
+        hint = suggest(first["loc"][-1], model.model_fields) if first["type"] == "extra_forbidden" else ""
+        raise InvalidInputError(f"{where}.{key}: {first['msg']}{hint}") from None
+    kwargs = {k: v for k, v in params.model_dump().items() if k != "law"}
+    try:
+        return _LAWS[kind][name](**kwargs)
+    except InvalidInputError as err:
+        at = f"{where}.{err.key}" if err.key else where
+        raise InvalidInputError(f"{at}: {err}", key=err.key) from None
+    except (TypeError, ValueError) as err:
+        raise InvalidInputError(f"{where}: {err}") from None
+
+
+def law_to_scene(law) -> dict:
+    """The scene mapping of a law object (inverse of :func:`build_law`)."""
+    return {"law": law.law, **law.parameters()}
+
+
+register_law("elastic", "hgo", HGO)
+register_law("elastic", "neo-hookean", NeoHookean)
+register_law("growth_energy", "quadratic", QuadraticGrowthEnergy)
+register_law("dissipation", "quadratic", QuadraticDissipation)
