@@ -58,6 +58,17 @@ def cmd_check(args):
     return 0
 
 
+def cmd_figures(args):
+    from .figures import FIGURES, make_figures
+
+    names = args.only or None
+    unknown = set(names or []) - set(FIGURES)
+    if unknown:
+        raise InvalidInputError(f"unknown figure(s) {sorted(unknown)}; known: {', '.join(FIGURES)}")
+    make_figures(args.out, names)
+    return 0
+
+
 def cmd_scenes(args):
     from .scene import builtin_scenes
 
@@ -79,6 +90,10 @@ def main(argv=None):
     p = sub.add_parser("check", help="validate a scene without running it")
     p.add_argument("scene")
     p.set_defaults(func=cmd_check)
+    p = sub.add_parser("figures", help="regenerate the paper's Figures 1-7 (PNG) from built-in scenes")
+    p.add_argument("--out", default="figures", help="output folder (default: figures)")
+    p.add_argument("--only", nargs="*", help="only these figures (e.g. fig1 fig4)")
+    p.set_defaults(func=cmd_figures)
     p = sub.add_parser("scenes", help="list the built-in scenes")
     p.set_defaults(func=cmd_scenes)
     args = parser.parse_args(argv)

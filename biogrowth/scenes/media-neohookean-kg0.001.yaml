@@ -1,0 +1,29 @@
+# Paper Figs. 1-3: single medial layer, isotropic (k1 = 0), kappa_g = 1 kPa.
+# Pressure (MODEL.md §8.9): the printed p0 = 0.4 mu = 1.2 kPa is beyond the limit point
+# (mu ln(Ro/Ri) = 0.936 kPa at lam = 1; see media-neohookean-literal). As the paper intends,
+# p0 = 0.7364831204 kPa gives the anisotropic inner radius at t = 5; dp0 = 0.25 p0.
+# Units (MODEL.md §8.8): the paper's kappa_g and K are read in MPa (kappa_g = 0.1 -> 100 kPa,
+# 0.001 -> 1 kPa; K = 0.03 -> 30 kPa); the literal kPa reading is shipped as *-literal scenes.
+# Axial (MODEL.md §8.7): lam = 1 until t_h = 5, then the wall force reached there is held.
+name: media-neohookean-kg0.001
+layers:
+- name: media
+  inner_radius: 0.71
+  outer_radius: 0.97
+  elastic: {law: neo-hookean, mu: 3.0}
+  growth_energy: {law: quadratic, kappa_g: 1.0, kappa_hat: 0.0}
+  dissipation: {law: quadratic, K: 30.0}
+loading:
+  pressure:
+  - [0, 0.0]
+  - [5, 0.7364831203932644]
+  - [10, 0.9206039004915805]
+  - [20.0, 0.9206039004915805]
+  axial: {stretch: 1.0, force_control_from: 5.0}
+growth: {homeostatic_time: 5.0, onset_time: 10.0}
+run:
+  end_time: 20.0
+  output_times: [5.0, 10.0, 20.0]
+  steady_state: true
+  rtol: 1.0e-06
+  nodes_per_layer: 12
