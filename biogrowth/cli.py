@@ -23,6 +23,28 @@ def _atomic_write(path: Path, write):
             os.unlink(tmp)
 
 
+class Progress:
+    """A one-line progress indication on stderr, shown once a run has lasted ~2 s."""
+
+    def __init__(self, end_time, stream=sys.stderr, after=2.0):
+        import time
+
+        self.clock, self.start, self.end, self.stream, self.after = time.perf_counter, None, end_time, stream, after
+        self.shown = False
+
+    def __call__(self, sim):
+        now = self.clock()
+        self.start = self.start or now
+        if now - self.start >= self.after:
+            self.stream.write(f"\r  t = {sim.t:8.4g} / {self.end:g}  ({sim.steps} steps, {now - self.start:5.1f} s)")
+            self.stream.flush()
+            self.shown = True
+
+    def close(self):
+        if self.shown:
+            self.stream.write("\n")
+
+
 def cmd_run(args):
     from .plotting import plot_history
     from .scene import execute, load_scene
@@ -30,7 +52,11 @@ def cmd_run(args):
     scene = load_scene(args.scene)
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
-    summary, history, sim, sc = execute(scene)
+    progress = Progress(scene.run.end_time)
+    try:
+        summary, history, sim, sc = execute(scene, progress)
+    finally:
+        progress.close()
     history.meta["output_times"] = list(sc.run.output_times)
     _atomic_write(out / "history.npz", history.save)
     _atomic_write(out / "history.csv", history.to_csv)

@@ -42,17 +42,31 @@ class Rates:
     jac: np.ndarray = None  # d udot / d u
 
 
+def _inverse(A):
+    """Inverse of the 1x1 or 2x2 constraint Jacobian, in closed form."""
+    if A.shape == (1, 1):
+        return np.array([[1.0 / A[0, 0]]])
+    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
+    return np.array([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]]) / det
+
+
 class GrowthSystem:
     """``du/dt = f(u, t)`` for one interval, equilibrium eliminated by Newton at every call."""
 
-    def __init__(self, model: Model, growth, load_at, M_h, guess):
+    def __init__(self, model: Model, growth, load_at, M_h, guess, tol=None):
         self.model, self.growth, self.load_at = model, growth, load_at
         self.M_h = np.asarray(M_h)
         self.guess = [float(guess[0]), float(guess[1])]
+        self.tol = tol
+        # first-order predictor of the equilibrium unknowns: y(g, t) ~ y0 + dy/dg (g - g0) + dy/dt (t - t0)
+        self._pred = None
         grid = model.grid
         self._layers = list(zip(model.artery, grid.slices, grid.D))
         self._P = np.zeros((grid.size, model.n_dof))
         self._P[np.arange(grid.size), model.dof] = 1.0
+        moduli = [layer.dissipation.quadratic_modulus for layer in model.artery]
+        self._K = (np.concatenate([np.full(s.stop - s.start, k) for k, s in zip(moduli, grid.slices)])
+                   if all(k is not None for k in moduli) else None)
 
     # -------------------------------------------------------------- helpers
     def g_of(self, u):
@@ -64,7 +78,13 @@ class GrowthSystem:
             raise SolverError(f"the growth factor left (0, inf) at t = {t:g} (min {np.min(g):.3g}, "
                               f"max {np.max(g):.3g}); tighten rtol or check the growth parameters", time=t)
         load = self.load_at(t)
-        fl = self.model.solve(g, load, self.growth, self.guess, derivatives, time=t)
+        guess = self.guess
+        if self._pred is not None:
+            g0, t0, y0, dydg, dydt = self._pred
+            y = y0 + dydg @ (g - g0) + dydt * (t - t0)
+            if y[0] > 0 and (len(y) == 1 or y[1] > 0):
+                guess = [y[0], y[1] if len(y) > 1 else self.guess[1]]
+        fl = self.model.solve(g, load, self.growth, guess, derivatives, time=t, tol=self.tol)
         self.guess = [fl.s, fl.lam]
         return fl, load
 
@@ -90,6 +110,10 @@ class GrowthSystem:
     def _invert(self, omega, B):
         """``udot`` with ``sum_{j in d} omega_j phi'_j(udot_d) = B_d`` (Newton; exact at once if quadratic)."""
         m, dof = self.model, self.model.dof
+        if self._K is not None:                     # phi = K/2 gdot^2: phi' is linear
+            Kd = np.bincount(dof, omega * self._K, m.n_dof)
+            x = B / Kd
+            return x, Kd, self._K * x[dof]
         stiff = np.empty_like(omega)
 
         def assemble(x):
@@ -105,7 +129,7 @@ class GrowthSystem:
             res, Kd, force = assemble(x)
             dx = (res - B) / Kd
             x = x - dx
-            if np.all(np.abs(dx) <= 1e-15 * (1 + np.abs(x))):
+            if np.max(np.abs(dx) - 1e-15 * (1 + np.abs(x))) <= 0:
                 break
         res, Kd, force = assemble(x)
         return x, Kd, force
@@ -123,11 +147,15 @@ class GrowthSystem:
         gdot = udot[m.dof]
         # equilibrium unknowns: h(g, y, t) = 0  ->  h_y ydot = -(h_g gdot + h_t)
         h_y, h_g, h_t = self._constraint_derivatives(fl, load)
+        y0 = np.array([fl.s]) if load.mode == "stretch" else np.array([fl.s, fl.lam])
+        h_inv = _inverse(h_y)
+        dydg = -h_inv @ h_g
+        self._pred = (g, t, y0, dydg, -h_inv @ h_t)
+        ydot = dydg @ gdot - h_inv @ h_t
         if load.mode == "stretch":
-            sdot = -(h_g[0] @ gdot + h_t[0]) / h_y[0, 0]
-            lamdot = load.rate
+            sdot, lamdot = ydot[0], load.rate
         else:
-            sdot, lamdot = np.linalg.solve(h_y, -(h_g @ gdot + h_t))
+            sdot, lamdot = ydot
         W = fl.local.W + e_grad
         book = TWO_PI * np.array([
             0.0,
@@ -140,7 +168,6 @@ class GrowthSystem:
                     energy=TWO_PI * float(omega @ W), fields=fl)
         if jac:
             F_y = fl.F_y[:1] if load.mode == "stretch" else fl.F_y
-            dydg = -np.linalg.solve(h_y, h_g)
             dFdg = fl.F_g + F_y.T @ dydg
             A = omega[:, None] * dFdg - dT
             A[np.diag_indices_from(A)] += 3.0 * omega / g * (F - phi1)

@@ -239,7 +239,10 @@ class Model:
         nscale = abs(load.value) + abs(fl.N) + np.pi * fl.s * abs(load.p_i) + 1e-300
         return np.array([h1, h2]), np.array([fl.P_y, J2]), np.array([pscale, nscale])
 
-    def solve(self, g, load: Load, growth, guess, derivatives="y", time=None) -> Fields:
+    #: relative residual to which equilibrium is solved (callers may pass a looser one)
+    EQUILIBRIUM_TOL = 1e-13
+
+    def solve(self, g, load: Load, growth, guess, derivatives="y", time=None, tol=None) -> Fields:
         """Equilibrium ``(s, lam)`` for ``g`` under ``load``, from ``guess = (s, lam)``.
 
         Newton with exact derivatives from the guess; if that fails, a bracketing search along
@@ -250,14 +253,14 @@ class Model:
         if load.mode == "stretch":
             lam = load.value
         with np.errstate(all="ignore"):
-            fl = self._newton(g, load, growth, s, lam)
+            fl = self._newton(g, load, growth, s, lam, tol=tol or self.EQUILIBRIUM_TOL)
             if fl is None:
                 fl = self._bracket(g, load, growth, s, lam, time)
         if derivatives == "g" or derivatives == "none":
             fl = self.fields(g, fl.s, fl.lam, growth, derivatives)
         return fl
 
-    def _newton(self, g, load, growth, s, lam, maxiter=40):
+    def _newton(self, g, load, growth, s, lam, maxiter=40, tol=EQUILIBRIUM_TOL):
         x = np.log(s)
         for _ in range(maxiter):
             try:
@@ -267,7 +270,7 @@ class Model:
             h, J, scale = self.residual(fl, load)
             if not (np.all(np.isfinite(h)) and np.all(np.isfinite(J))):
                 return None
-            if np.all(np.abs(h) <= 1e-13 * scale):
+            if np.all(np.abs(h) <= tol * scale):
                 return fl
             J = J.copy()
             J[:, 0] *= fl.s                      # unknown ln s instead of s

@@ -236,10 +236,16 @@ def run_scene(scene) -> dict:
     return execute(scene)[0]
 
 
-def execute(scene):
-    """Run a scene; returns ``(summary, history, simulation, scene)``."""
+def execute(scene, progress=None):
+    """Run a scene; returns ``(summary, history, simulation, scene)``.
+
+    ``progress(sim)``, if given, is called after every accepted step.
+    """
     sc = scene if isinstance(scene, Scene) else load_scene(scene)
     sim = sc.simulation()
+    for _ in sim.iterate(sc.run.end_time):
+        if progress is not None:
+            progress(sim)
     history = sim.run(sc.run.end_time)
     steady = sim.steady_state() if sc.run.steady_state else None
     return summarize(sc, sim, history, steady), history, sim, sc

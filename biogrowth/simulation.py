@@ -160,7 +160,8 @@ class Simulation:
             if self.M_h is None:
                 raise InvalidInputError("the homeostatic set point is not known: homeostatic_time was not reached")
             t_mid = 0.5 * (self.t + t_next)
-            self._system = GrowthSystem(m, self._laws(t_mid), self._load_at(t_mid), self.M_h, self.guess)
+            self._system = GrowthSystem(m, self._laws(t_mid), self._load_at(t_mid), self.M_h, self.guess,
+                                        tol=min(1e-10, max(1e-14, 1e-3 * self.rtol)))
             y0 = np.concatenate([self.u, self.q])
             escale = max(abs(self.history["energy"][-1]), 1e-30)
             atol = np.concatenate([np.full(n, self.rtol), np.full(N_BOOK, 1e-3 * self.rtol * escale)])

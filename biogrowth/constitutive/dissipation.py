@@ -16,6 +16,9 @@ class DissipationPotential(ABC):
     """
 
     law: str = ""
+    #: a constant ``phi''`` (``phi = K/2 gdot^2``) when the law is quadratic, else ``None``;
+    #: the solver then inverts ``phi'`` in closed form instead of by Newton
+    quadratic_modulus: float | None = None
 
     @abstractmethod
     def potential(self, rate):
@@ -51,6 +54,7 @@ class QuadraticDissipation(DissipationPotential):
         if not np.isfinite(K) or K <= 0:
             raise InvalidInputError(f"K must be finite and positive; got {K!r}", key="K")
         self.K = float(K)
+        self.quadratic_modulus = self.K
 
     def potential(self, rate):
         return 0.5 * self.K * np.square(rate)
