@@ -177,8 +177,8 @@ class GrowthSystem:
     @staticmethod
     def _constraint_derivatives(fl, load):
         """``h_y``, ``h_g`` and ``h_t`` of the equilibrium constraint (as in Model.residual)."""
-        if load.mode == "stretch":
-            return np.array([[fl.P_y[0]]]), fl.P_g[None, :], np.array([-load.dp_i])
+        if load.mode == "stretch":                # h = P(s, lam(t), g) - p_i(t)
+            return np.array([[fl.P_y[0]]]), fl.P_g[None, :], np.array([fl.P_y[1] * load.rate - load.dp_i])
         if load.mode == "force":
             J2, h2t = fl.N_y, -load.rate
         else:

@@ -13,6 +13,12 @@ control, ``lam``. With ``dv/dR = R g^3 e^{omega1+omega2}`` (per radian, per unit
   is exactly ``dE/dlam`` of the discrete energy;
 * driving force (§6) ``M = -sum_i W_i dI_i/dg|_F - 3 p / g`` with ``p = sigma_bar_rr - sigma_rr``.
 
+``sigma_rr = Q f - w.f`` (collocation) meets both traction conditions exactly. With it ``M`` is
+the variational derivative of the discrete energy up to the (exponentially small) quadrature
+error, so the semi-discrete energy balance of MODEL.md §7 closes to that error. The adjoint form
+``-(Q^T (w f)) / w`` would close it exactly at any node count, but converges far more slowly at
+the walls (g(R_i) error 2e-7 against 1e-9 at 8 nodes, 5e-9 against 2e-14 at 12), so it is not used.
+
 Every derivative the Newton solves and the growth Jacobian need is computed here exactly, by
 the chain rule from the laws' ``W_i``, ``W_ij`` (vectorised over nodes; loops run over layers).
 For the Jacobian the local part of ``M`` is differentiated in the equivalent form
@@ -62,8 +68,8 @@ class Fields:
     local: Local
     P: float                 # computed internal pressure
     N: float                 # wall axial force
-    sigma_rr: np.ndarray
-    p: np.ndarray            # Lagrange multiplier field
+    sigma_rr: np.ndarray     # radial stress (exact boundary tractions)
+    p: np.ndarray            # Lagrange multiplier field, sigma_bar_rr - sigma_rr
     M: np.ndarray            # driving force (MODEL.md §6)
     force: np.ndarray        # growth force M - dpsi/dg (before M_h and the gradient term)
     # derivatives with respect to (s, lam): shape (2,) or (2, N)
@@ -170,7 +176,7 @@ class Model:
         c = dvdR / (lam * r2)
         f = tau_t * c
         P = float(w @ f)
-        sigma_rr = Q @ f - P
+        sigma_rr = Q @ f - P                      # sigma_rr(R_o) = 0 and sigma_rr(R_i) = -P exactly
         p = loc.sig[0] - sigma_rr
         M = loc.M_el - 3.0 * p / g
         u = tau_z - 0.5 * tau_t
