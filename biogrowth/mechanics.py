@@ -26,6 +26,7 @@ For the Jacobian the local part of ``M`` is differentiated in the equivalent for
 """
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -267,35 +268,33 @@ class Model:
         return fl
 
     def _newton(self, g, load, growth, s, lam, maxiter=40, tol=EQUILIBRIUM_TOL):
-        x = np.log(s)
+        """Newton in ``(ln s, lam)`` with exact derivatives and step limits; None if it fails."""
+        x = math.log(s)
         for _ in range(maxiter):
             try:
-                fl = self.fields(g, np.exp(x), lam, growth, "y")
+                fl = self.fields(g, math.exp(x), lam, growth, "y")
             except FloatingPointError:
                 return None
             h, J, scale = self.residual(fl, load)
-            if not (np.all(np.isfinite(h)) and np.all(np.isfinite(J))):
+            if not (math.isfinite(h.sum()) and math.isfinite(J.sum())):
                 return None
-            if np.all(np.abs(h) <= tol * scale):
+            if abs(h[0]) <= tol * scale[0] and (len(h) == 1 or abs(h[1]) <= tol * scale[1]):
                 return fl
-            J = J.copy()
-            J[:, 0] *= fl.s                      # unknown ln s instead of s
-            try:
-                d = -np.linalg.solve(J, h)
-            except np.linalg.LinAlgError:
+            if len(h) == 1:                       # unknown ln s: dh/dln s = s dh/ds
+                dx, dl = -h[0] / (J[0, 0] * fl.s), 0.0
+            else:
+                a, b, c, d = J[0, 0] * fl.s, J[0, 1], J[1, 0] * fl.s, J[1, 1]
+                det = a * d - b * c
+                dx, dl = -(d * h[0] - b * h[1]) / det, -(a * h[1] - c * h[0]) / det
+            if not (math.isfinite(dx) and math.isfinite(dl)):
                 return None
-            if not np.all(np.isfinite(d)):
+            step = min(1.0, 0.5 / max(abs(dx), 1e-300), 0.2 * lam / max(abs(dl), 1e-300))
+            x += step * dx
+            lam += step * dl
+            if lam <= 0:
                 return None
-            step = min(1.0, 0.5 / max(abs(d[0]), 1e-300))
-            if len(d) > 1:
-                step = min(step, 0.2 * lam / max(abs(d[1]), 1e-300))
-            x += step * d[0]
-            if len(d) > 1:
-                lam += step * d[1]
-                if lam <= 0:
-                    return None
-            if step == 1.0 and np.all(np.abs(d * np.array([1.0, 1.0 / lam][:len(d)])) < 1e-15):
-                return self.fields(g, np.exp(x), lam, growth, "y")
+            if step == 1.0 and abs(dx) < 1e-15 and abs(dl) < 1e-15 * lam:
+                return self.fields(g, math.exp(x), lam, growth, "y")
         return None
 
     def _axial(self, g, load, growth, s, lam):
@@ -366,6 +365,8 @@ class Model:
                 f"reachable pressure {best:.6g} kPa (limit point of the pressure-radius curve under "
                 f"{load.mode} control); lower the pressure or stiffen the wall",
                 requested=target, largest=best, time=time)
+        found = f" (lowest pressure found {Pa:.6g} kPa)" if np.isfinite(Pa) else ""
         raise NoEquilibriumError(
-            f"no equilibrium{where} for the internal pressure {target:.6g} kPa: the wall would "
-            f"collapse (lowest pressure found {Pa:.6g} kPa)", requested=target, largest=None, time=time)
+            f"no equilibrium{where} for the internal pressure {target:.6g} kPa: no inner radius "
+            f"balances it{found}; the growth field may be unphysical (try a smaller rtol or an "
+            f"implicit method)", requested=target, largest=None, time=time)
