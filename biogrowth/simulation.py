@@ -32,11 +32,14 @@ class Simulation:
     ``step()`` takes one accepted step, ``advance(t)`` goes exactly to ``t``, ``iterate(t_end)``
     yields each accepted :class:`State`, ``run(t_end)`` returns the :class:`History`, and
     ``steady_state()`` solves the grown equilibrium directly (MODEL.md §6).
+
+    ``nodes_per_layer="auto"`` chooses the resolution from the scene and ``rtol``
+    (:func:`choose_nodes`); ``end_time`` is then the time whose load it resolves.
     """
 
     def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
                  onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "Radau",
-                 output_times=(), pre_onset_samples: int = 4):
+                 output_times=(), pre_onset_samples: int = 4, end_time: float | None = None):
         t_h, t_on = float(homeostatic_time), float(onset_time)
         if not (np.isfinite(t_h) and np.isfinite(t_on) and 0 <= t_h <= t_on):
             raise InvalidInputError(
@@ -50,6 +53,12 @@ class Simulation:
         self.rtol, self.method = float(rtol), method
         self.output_times = sorted(float(t) for t in output_times)
         self.pre_onset_samples = int(pre_onset_samples)
+        self.end_time = None if end_time is None else float(end_time)
+        if isinstance(nodes_per_layer, str):
+            if nodes_per_layer != "auto":
+                raise InvalidInputError(f"nodes_per_layer must be a count, a list of counts or 'auto'; "
+                                        f"got {nodes_per_layer!r}")
+            nodes_per_layer = choose_nodes(artery, protocol, t_h, t_on, self.end_time or t_on, self.rtol)
         self.model = Model(artery, nodes_per_layer)
         m = self.model
         self.history = History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
@@ -269,3 +278,33 @@ class Simulation:
         state = self._state(r.fields, system.load_at(t), r.gdot, r.energy)
         self.t, self.q = saved
         return state
+
+
+#: node counts per layer tried by :func:`choose_nodes`, coarse to fine
+NODE_LADDER = (6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64)
+
+
+def choose_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol) -> int:
+    """A node count per layer whose spatial error is below ``rtol / 10``.
+
+    The error is estimated a posteriori on the grown steady state under the load at ``t_end``
+    (or the equilibrium there, if nothing grows by then): with exponential convergence the
+    change from one count to the next finer one bounds the error of the coarser; the finer one
+    is returned, a margin for the transient, which the steady state does not probe. The probe
+    quantities are ``g`` and the deformed radius at every layer boundary, where boundary layers
+    of the gradient term sit (MODEL.md §6).
+    """
+    previous = None
+    for n in NODE_LADDER:
+        sim = Simulation(artery, protocol, homeostatic_time=homeostatic_time, onset_time=onset_time,
+                         nodes_per_layer=n, rtol=min(rtol, 1e-8), pre_onset_samples=1)
+        if t_end > onset_time:
+            state = sim.steady_state(t_end)
+        else:
+            state = sim.advance(t_end)
+        ends = np.array([i for s in sim.model.grid.slices for i in (s.start, s.stop - 1)])
+        probe = np.concatenate([state["g"][ends], state["r"][ends]])
+        if previous is not None and np.max(np.abs(probe - previous) / np.abs(probe)) < 0.1 * rtol:
+            return n
+        previous = probe
+    return NODE_LADDER[-1]
