@@ -111,32 +111,36 @@ class History:
     def at(self, t, name):
         """``name`` at time ``t`` by cubic interpolation within the segment containing ``t``.
 
-        ``g`` uses the recorded ``gdot`` (cubic Hermite); other quantities a cubic through the
-        neighbouring states of the same segment (fewer points where the segment is short).
+        ``g`` uses the recorded ``gdot`` (cubic Hermite); other quantities, and ``g`` next to a
+        restart (where ``gdot`` may jump), a cubic through neighbouring states of the same
+        segment. Scalars come back as floats, fields as arrays.
         """
         times, seg = self.t, self["segment"]
         if not times[0] <= t <= times[-1]:
             raise ValueError(f"t = {t} is outside the recorded interval [{times[0]}, {times[-1]}]")
         exact = np.flatnonzero(times == t)
         if exact.size:
-            return np.array(self[name][exact[-1]])
+            value = self[name][exact[-1]]
+            return float(value) if np.ndim(value) == 0 else np.array(value)
         k = int(np.searchsorted(times, t) - 1)
         values = self[name]
-        if seg[k] != seg[k + 1]:            # t falls in a gap between segments (cannot happen)
-            return np.array(values[k])
-        if name == "g":
+        # the state at a restart ends one segment and starts the next: rates may jump there
+        boundary = seg[k] != seg[k + 1]
+        if name == "g" and not boundary:
             h = times[k + 1] - times[k]
             x = (t - times[k]) / h
             g0, g1, d0, d1 = values[k], values[k + 1], self["gdot"][k] * h, self["gdot"][k + 1] * h
             return ((2 * x ** 3 - 3 * x ** 2 + 1) * g0 + (x ** 3 - 2 * x ** 2 + x) * d0
                     + (-2 * x ** 3 + 3 * x ** 2) * g1 + (x ** 3 - x ** 2) * d1)
-        idx = [j for j in range(k - 1, k + 3) if 0 <= j < len(times) and seg[j] == seg[k]]
+        same = seg[k + 1]
+        idx = [j for j in range(k - 1, k + 4) if 0 <= j < len(times) and
+               (j == k or (seg[j] == same and (j > k or not boundary)))][:4]
         ts = times[idx]
         out = 0.0
         for a, j in enumerate(idx):
             basis = np.prod([(t - ts[b]) / (ts[a] - ts[b]) for b in range(len(idx)) if b != a])
             out = out + basis * values[j]
-        return np.array(out)
+        return float(out) if np.ndim(out) == 0 else np.array(out)
 
     # ---------------------------------------------------------------- files
     def save(self, path):

@@ -62,7 +62,8 @@ class Simulation:
         self.model = Model(artery, nodes_per_layer)
         m = self.model
         self.history = History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
-                               meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer})
+                               meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer,
+                                     "output_times": self.output_times})
         self.t = 0.0
         self.u = np.ones(m.n_dof)
         self.q = np.zeros(N_BOOK)
@@ -206,6 +207,7 @@ class Simulation:
             raise InvalidInputError(f"cannot advance backwards from t = {self.t} to {t}")
         if t not in self.output_times:
             self.output_times = sorted(self.output_times + [t])
+            self.history.meta["output_times"] = self.output_times
             self._solver = None          # restart exactly from the last accepted state
         while self.t < t:
             self.step(t)
