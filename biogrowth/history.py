@@ -70,7 +70,16 @@ class History:
         self._cache = {}
 
     # ---------------------------------------------------------------- building
+    #: states of one segment closer than this (relative to max(1, |t|)) are merged: an integrator's
+    #: last step to its bound can be ~1e-15 long, which would make interpolation ill-conditioned
+    MERGE_TOL = 1e-9
+
     def append(self, state: State, segment: int):
+        if (self._segment and self._segment[-1] == segment
+                and 0.0 <= state.t - self._rows["t"][-1] <= self.MERGE_TOL * max(1.0, abs(state.t))):
+            for rows in list(self._rows.values()) + list(self._layer_rows.values()):
+                rows.pop()
+            self._segment.pop()
         for k in QUANTITIES:
             self._rows[k].append(np.asarray(state.values[k], dtype=float))
         for name in self.layers:
