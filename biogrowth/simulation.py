@@ -3,7 +3,7 @@
 Before ``onset_time`` nothing grows (``g = 1``): the states are equilibria at the event times,
 no time integration. The homeostatic set point ``M_h(R) = M(R, t_h)`` is frozen at
 ``homeostatic_time``. From onset the growth ODE (:mod:`biogrowth.evolution`) is integrated by
-an implicit, stiffly stable method with the exact Jacobian and error control, restarted
+an implicit, stiffly stable method (BDF by default) with the exact Jacobian and error control, restarted
 exactly at every event: protocol kinks, parameter steps, the switch to force control and the
 requested output times.
 """
@@ -21,7 +21,9 @@ from .history import History, State
 from .mechanics import TWO_PI, Model
 from .protocol import Protocol
 
-#: time integrators by name: scipy's OdeSolver classes (implicit ones get the exact Jacobian)
+#: time integrators by name: scipy's OdeSolver classes (implicit ones get the exact Jacobian).
+#: BDF is the default: stiffly stable, and on the paper scenes it delivers 0.1-0.3 x rtol in g
+#: over the whole history at about half the cost of Radau (docs/performance.md)
 METHODS = {"Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23, "DOP853": DOP853}
 IMPLICIT = {"Radau", "BDF", "LSODA"}
 
@@ -38,7 +40,7 @@ class Simulation:
     """
 
     def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
-                 onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "Radau",
+                 onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "BDF",
                  output_times=(), pre_onset_samples: int = 4, end_time: float | None = None):
         t_h, t_on = float(homeostatic_time), float(onset_time)
         if not (np.isfinite(t_h) and np.isfinite(t_on) and 0 <= t_h <= t_on):
