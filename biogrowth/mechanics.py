@@ -348,7 +348,7 @@ class Model:
             best = max(best, Pb)
             if (Pb - target) * (Pa - target) <= 0:
                 lo, hi = sorted((xa, xb))
-                x_star = brentq(lambda y: pressure(y)[0] - target, lo, hi, xtol=1e-15, rtol=4e-16)
+                x_star = brentq(lambda y: pressure(y)[0] - target, lo, hi, xtol=1e-15, rtol=1e-15)
                 lam0 = lam[0]
                 fl = self._newton(g, load, growth, np.exp(x_star), lam0)
                 return fl if fl is not None else pressure(x_star)[1]

@@ -41,7 +41,8 @@ class Simulation:
 
     def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
                  onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "BDF",
-                 output_times=(), pre_onset_samples: int = 4, end_time: float | None = None):
+                 output_times=(), pre_onset_samples: int = 4, end_time: float | None = None,
+                 max_steps: int = 200_000):
         t_h, t_on = float(homeostatic_time), float(onset_time)
         if not (np.isfinite(t_h) and np.isfinite(t_on) and 0 <= t_h <= t_on):
             raise InvalidInputError(
@@ -55,6 +56,7 @@ class Simulation:
         self.rtol, self.method = float(rtol), method
         self.output_times = sorted(float(t) for t in output_times)
         self.pre_onset_samples = int(pre_onset_samples)
+        self.max_steps = int(max_steps)
         self.end_time = None if end_time is None else float(end_time)
         if isinstance(nodes_per_layer, str):
             if nodes_per_layer != "auto":
@@ -183,6 +185,10 @@ class Simulation:
             self._solver = METHODS[self.method](self._system.fun, self.t, y0, t_next, **kwargs)
             self._segment += 1
         solver = self._solver
+        if self.steps >= self.max_steps:
+            raise SolverError(f"the step limit max_steps = {self.max_steps} was reached at t = {self.t:g} "
+                              f"({self.method}); the problem is stiff for this method: use method='BDF' "
+                              f"or 'Radau'", time=self.t, history=self.history)
         message = solver.step()
         if solver.status == "failed":
             self._solver = None

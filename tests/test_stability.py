@@ -1,0 +1,38 @@
+"""Where methods fail: the default is stable where explicit methods are not, and a failure is an
+error (with the history kept), never numbers (docs/performance.md, stability map)."""
+import numpy as np
+import pytest
+
+import biogrowth as bg
+from biogrowth.scene import load_scene
+
+
+def simulation(name, method, rtol, nodes, max_steps=200_000):
+    scene = load_scene(name)
+    return bg.Simulation(scene.artery, scene.protocol, homeostatic_time=5.0, onset_time=10.0,
+                         nodes_per_layer=nodes, rtol=rtol, method=method, max_steps=max_steps)
+
+
+def test_default_method_is_stable_on_the_stiff_gradient_scene_where_explicit_ones_stall():
+    """kappa_hat > 0 on a fine grid: stiffness grows like n^4; RK45 needs thousands of steps."""
+    t_end = 10.5
+    sim = simulation("fig7-gradient", "BDF", 1e-6, 24, max_steps=400)
+    h = sim.run(t_end)
+    assert h.t[-1] == t_end and np.all(np.isfinite(h["g"]))
+    explicit = simulation("fig7-gradient", "RK45", 1e-6, 24, max_steps=400)
+    with pytest.raises(bg.SolverError, match="max_steps") as info:
+        explicit.run(t_end)
+    kept = info.value.history
+    assert kept is not None and len(kept) > 0 and kept.t[-1] < t_end
+    assert np.all(np.isfinite(kept["g"]))
+
+
+def test_an_unstable_integration_is_reported_not_returned():
+    """DOP853 at a loose tolerance on the stiff growth ODE drives g out of (0, inf): the run stops
+    with a BiogrowthError that keeps the (finite) history, instead of returning numbers."""
+    sim = simulation("media-hgo-kg0.001", "DOP853", 1e-4, 12)
+    with pytest.raises(bg.BiogrowthError) as info:
+        sim.run(20.0)
+    kept = getattr(info.value, "history", None) or sim.history
+    assert 10.0 < kept.t[-1] < 20.0
+    assert np.all(np.isfinite(kept["g"])) and np.all(kept["g"] > 0)
