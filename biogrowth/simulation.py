@@ -160,8 +160,10 @@ class Simulation:
             else:
                 state = self._integrate_step(t_next)
         except BiogrowthError as err:
-            if isinstance(err, SolverError) and err.history is None:
+            if getattr(err, "history", None) is None:   # every error of a run keeps what it computed
                 err.history = self.history
+            if getattr(err, "time", None) is None:
+                err.time = self.t
             raise
         finally:
             self.wall_time += _time.perf_counter() - start
