@@ -167,7 +167,7 @@ class Model:
         dvdR = R * g ** 3 * self.E
         V = Q @ dvdR
         r2 = s + 2.0 * V / lam
-        if np.any(r2 <= 0) or not np.all(np.isfinite(r2)):
+        if not (r2.min() > 0 and math.isfinite(r2.sum())):
             raise FloatingPointError("non-positive r^2")
         r = np.sqrt(r2)
         e = log_stretches(R, r, lam, g, self.omega2)

@@ -111,9 +111,11 @@ class Simulation:
         for name, value in zip(BOOK_NAMES, self.q):
             values[name] = float(value)
         thick = {layer.name: float(r[s.stop - 1] - r[s.start]) for layer, s in zip(self.artery, m.grid.slices)}
-        for key, v in values.items():
-            if not np.all(np.isfinite(v)):
-                raise SolverError(f"non-finite {key} at t = {self.t:g}", time=self.t, history=self.history)
+        bad = [] if np.isfinite(sum(float(np.sum(v)) for v in values.values())) else [
+            key for key, v in values.items() if not np.all(np.isfinite(v))]
+        if bad:
+            raise SolverError(f"non-finite {', '.join(bad)} at t = {self.t:g}; the history up to the last "
+                              f"good state is kept", time=self.t, history=self.history)
         return State(values, thick)
 
     def _record_equilibrium(self, t, t_mid):
