@@ -350,5 +350,6 @@ def test_a_step_down_of_kappa_g_at_fixed_load_drives_further_growth():
     assert np.all(g_end > g_step + 1e-2)
     # the load really is fixed across the step
     assert np.all(h["p_i"][h.t >= T_ON] == P_HYP)
-    # the held wall force: equilibrium is solved to 1e-3 rtol (relative), here 1e-10
-    np.testing.assert_allclose(h["N"][h.t >= T_ON], h["N"][k_step], rtol=2e-10)
+    # the held wall force: equilibrium is solved to 1e-3 rtol = 1e-10 of its natural scale
+    # |N_target| + |N| + pi r_i^2 p_i (Model.residual), about 3 |N| here
+    np.testing.assert_allclose(h["N"][h.t >= T_ON], h["N"][k_step], rtol=5e-10)
