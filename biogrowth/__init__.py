@@ -14,6 +14,8 @@ from .protocol import Protocol
 from .registry import register_law
 from .scene import Scene, load_scene, run_scene
 from .simulation import METHODS, Simulation
+from .sweeps import SweepResult, latin_hypercube, sweep
+from .calibration import CalibrationResult, calibrate
 
 __version__ = "0.1.0"
 
@@ -23,4 +25,5 @@ __all__ = [
     "QuadraticDissipation", "EigenstrainField", "ConstantEigenstrain", "LinearEigenstrain",
     "Protocol", "Simulation", "Scene", "register_law", "METHODS", "History", "State", "load_scene", "run_scene",
     "BiogrowthError", "InvalidInputError", "NoEquilibriumError", "SolverError",
+    "sweep", "latin_hypercube", "SweepResult", "calibrate", "CalibrationResult",
 ]

@@ -1,0 +1,255 @@
+"""Sweeps: parameter names, grids and samples, the same numbers on every executor, failures kept
+as rows, resuming from ``sweep.jsonl``, sensitivities, the progress bar, the command and Fig. 4.
+
+Every variant is made fast: the single-layer HGO scene to t = 11 (just past onset), 6 nodes,
+rtol 1e-5.
+"""
+from __future__ import annotations
+
+import argparse
+import io
+import json
+import math
+from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
+
+import numpy as np
+import pytest
+
+from biogrowth.errors import InvalidInputError
+from biogrowth.sweeps import (JSONL, Progress, SerialExecutor, SweepResult, add_sweep_command, apply_parameters,
+                             base_dict, expand_grid, figure4_via_sweep, latin_hypercube, parse_params,
+                             resolve_parameter, sweep)
+
+BASE = "media-hgo-kg0.001"
+FAST = {"run.end_time": 11.0, "run.output_times": [5.0, 10.0, 11.0], "run.nodes_per_layer": 6, "run.rtol": 1e-5}
+GRID = {"kappa_g": [100.0, 1.0], "layers.0.elastic.k2": [0.084, 0.84]}
+
+
+def _numbers(result):
+    """Every numeric column but the wall times, as one array per column."""
+    return {c: result.array(c) for c in result.columns if c != "wall_s" and c not in ("status", "error")}
+
+
+class Counting(SerialExecutor):
+    """A serial executor that counts the runs submitted to it."""
+
+    def __init__(self):
+        self.calls = 0
+
+    def submit(self, fn, /, *args, **kwargs):
+        self.calls += 1
+        return super().submit(fn, *args, **kwargs)
+
+
+class Interrupting(Counting):
+    """Interrupted (Ctrl-C) at the ``after``-th submission."""
+
+    def __init__(self, after):
+        super().__init__()
+        self.after = after
+
+    def submit(self, fn, /, *args, **kwargs):
+        if self.calls == self.after:
+            raise KeyboardInterrupt
+        return super().submit(fn, *args, **kwargs)
+
+
+# ------------------------------------------------------------------------------ names and values
+def test_paths_short_names_and_derived_parameters():
+    base = base_dict("fig6-two-layers")
+    scene = apply_parameters(base, {"k2": 0.1, "layers.1.elastic.mu": 0.5, "kappa_g": 7, "rtol": 1e-4})
+    assert [layer["elastic"]["k2"] for layer in scene["layers"]] == [0.1, 0.1]        # every layer
+    assert scene["layers"][1]["elastic"]["mu"] == 0.5 and scene["layers"][0]["elastic"]["mu"] == 3.0
+    assert scene["layers"][0]["growth_energy"]["kappa_g"] == 7.0                        # 7 -> 7.0
+    assert isinstance(scene["layers"][0]["growth_energy"]["kappa_g"], float)
+    assert scene["run"]["rtol"] == 1e-4
+    assert base["layers"][0]["elastic"]["k2"] == 0.84                                   # base unchanged
+    one = apply_parameters(base, {"layers.1.fiber_angle": 45})
+    assert one["layers"][0]["elastic"]["fiber_angles"] == [29.0, -29.0]
+    assert one["layers"][1]["elastic"]["fiber_angles"] == [45.0, -45.0]
+    for bad, words in (("kapa_g", "did you mean 'kappa_g'"), ("layers.0.elastic.kk2", "did you mean 'layers.0.elastic.k2'"),
+                       ("layers.5.elastic.k2", "not an index"), ("run..rtol", "dotted")):
+        with pytest.raises(InvalidInputError, match=words.replace("(", r"\(").replace(".", r"\.")):
+            resolve_parameter(base, bad)
+
+
+@pytest.mark.parametrize("name, values", [("fig4-dp0-0.1", {"dp0_fraction": 0.1}),
+                                          ("fig4-dp0-0.5", {"dp0_fraction": 0.5}),
+                                          ("fig4-angle0", {"fiber_angle": 0.0}),
+                                          ("fig4-angle60", {"fiber_angle": 60}),
+                                          ("fig4-k2-0.0084", {"k2": 0.0084})])
+def test_derived_parameters_rebuild_the_fig4_scenes(name, values):
+    scene = apply_parameters(BASE, values)
+    scene["name"] = name
+    assert scene == base_dict(name)
+
+
+def test_dp0_fraction_follows_the_end_time():
+    scene = apply_parameters(BASE, {"run.end_time": 11.0, "dp0_fraction": 0.5})
+    assert scene["loading"]["pressure"] == [[0.0, 0.0], [5.0, 5.36], [10.0, 5.36 * 1.5], [11.0, 5.36 * 1.5]]
+
+
+def test_grid_and_latin_hypercube():
+    assert expand_grid({"a": [1, 2], "b": [3, 4, 5]})[:4] == [{"a": 1, "b": 3}, {"a": 1, "b": 4}, {"a": 1, "b": 5},
+                                                                {"a": 2, "b": 3}]
+    samples = latin_hypercube({"k2": (0.01, 1.0), "mu": (1.0, 5.0)}, 8, seed=3, log=["k2"])
+    assert samples == latin_hypercube({"k2": (0.01, 1.0), "mu": (1.0, 5.0)}, 8, seed=3, log=["k2"])
+    assert len(samples) == 8 and all(0.01 <= s["k2"] <= 1 and 1 <= s["mu"] <= 5 for s in samples)
+    # one sample in each of the 8 strata of every axis (log strata for k2)
+    assert sorted(int((s["mu"] - 1) / 4 * 8) for s in samples) == list(range(8))
+    assert sorted(int((math.log(s["k2"]) - math.log(0.01)) / math.log(100) * 8) for s in samples) == list(range(8))
+    with pytest.raises(InvalidInputError, match="lower bound must be > 0"):
+        latin_hypercube({"k2": (0.0, 1.0)}, 4, log=True)
+    assert parse_params(["k2=0.0084,0.084", "nodes_per_layer=6"]) == {"k2": [0.0084, 0.084], "nodes_per_layer": [6]}
+    assert len(parse_params(["k2=log:0.01:1", "mu=1:5"], lhs=5, seed=1)) == 5
+
+
+# ------------------------------------------------------------------------------ executors
+@pytest.fixture(scope="module")
+def serial():
+    return sweep(BASE, GRID, executor="serial", overrides=FAST, progress=False)
+
+
+def test_serial_sweep_rows_in_variant_order(serial):
+    assert len(serial) == 4 and serial.parameters == ["kappa_g", "layers.0.elastic.k2"]
+    assert serial.column("kappa_g") == [100.0, 100.0, 1.0, 1.0]
+    assert serial.column("layers.0.elastic.k2") == [0.084, 0.84, 0.084, 0.84]
+    assert serial.column("status") == ["ok"] * 4
+    for c in ("t11.thickness", "t11.g_inner", "t5.thickness", "steady.g_inner", "steps", "wall_s"):
+        assert np.all(np.isfinite(serial.array(c))), c
+    g = serial.array("steady.g_inner")
+    assert g[2] > g[0] and g[3] > g[1]                 # a softer growth energy grows more
+    assert np.all(serial.array("t10.g_inner") == 1.0)  # nothing grows before onset
+    with pytest.raises(KeyError, match="did you mean"):
+        serial.column("t11.thicknes")
+
+
+@pytest.mark.parametrize("make", [lambda: ProcessPoolExecutor(2), lambda: ThreadPoolExecutor(2)],
+                         ids=["processes", "threads"])
+def test_the_same_numbers_on_pools(serial, make):
+    with make() as pool:
+        result = sweep(BASE, GRID, executor=pool, overrides=FAST, progress=False)
+    assert result.columns == serial.columns
+    for c, values in _numbers(serial).items():
+        np.testing.assert_allclose(result.array(c), values, rtol=1e-12, atol=0, err_msg=c)
+
+
+def test_the_same_numbers_on_a_dask_cluster(serial):
+    pytest.importorskip("dask")
+    distributed = pytest.importorskip("distributed")
+    with distributed.LocalCluster(n_workers=2, threads_per_worker=1, dashboard_address=None) as cluster, \
+            distributed.Client(cluster) as client:
+        result = sweep(BASE, GRID, executor=client, overrides=FAST, progress=False)     # the client itself
+        again = sweep(BASE, dict(GRID, kappa_g=[1.0]), executor=client.get_executor(), overrides=FAST, progress=False)
+    for c, values in _numbers(serial).items():
+        np.testing.assert_allclose(result.array(c), values, rtol=1e-12, atol=0, err_msg=c)
+    np.testing.assert_allclose(again.array("t11.thickness"), serial.array("t11.thickness")[2:], rtol=1e-12)
+
+
+def test_a_failing_variant_is_a_row_not_a_lost_sweep(tmp_path):
+    result = sweep("media-neohookean-kg0.001", [{"K": 30.0}, {"K": -1.0}, {"dp0_fraction": 1.0}],
+                   executor="serial", out=tmp_path, overrides=FAST, progress=False)
+    assert result.column("status") == ["ok", "failed", "failed"]
+    assert result.column("error")[0] == ""
+    assert "InvalidInputError" in result.column("error")[1] and "dissipation.K" in result.column("error")[1]
+    assert "NoEquilibriumError" in result.column("error")[2] and "limit point" in result.column("error")[2]
+    assert result[1].get("t11.thickness") is None and np.isnan(result.array("t11.thickness")[1])
+    assert len(result.failed) == 2
+    lines = (tmp_path / JSONL).read_text().splitlines()
+    assert len(lines) == 3 and all(json.loads(line)["row"]["status"] for line in lines)
+    csv_lines = (tmp_path / "sweep.csv").read_text().splitlines()
+    assert csv_lines[0].startswith("K,dp0_fraction,status,error,wall_s") and len(csv_lines) == 4
+
+
+def test_resume_skips_what_is_done(tmp_path):
+    samples = [{"kappa_g": v} for v in (100.0, 10.0, 1.0)]
+    with pytest.raises(KeyboardInterrupt):
+        sweep(BASE, samples, executor=Interrupting(after=1), out=tmp_path, overrides=FAST, progress=False)
+    assert len((tmp_path / JSONL).read_text().splitlines()) == 1           # the finished one was written
+    with open(tmp_path / JSONL, "a") as fh:                                # an interruption mid-line
+        fh.write('{"key": "0123", "row": {"kap')
+    counting = Counting()
+    result = sweep(BASE, samples, executor=counting, out=tmp_path, overrides=FAST, progress=False)
+    assert counting.calls == 2 and result.skipped == 1
+    assert result.column("kappa_g") == [100.0, 10.0, 1.0] and result.column("status") == ["ok"] * 3
+    stored = SweepResult.read(tmp_path)
+    assert len(stored) == 3
+    counting = Counting()
+    again = sweep(BASE, samples, executor=counting, out=tmp_path, overrides=FAST, progress=False)
+    assert counting.calls == 0 and again.skipped == 3
+    for c in result.columns:
+        assert again.column(c) == result.column(c), c                     # lossless, wall times too
+    counting = Counting()
+    sweep(BASE, samples[:1], executor=counting, out=tmp_path, overrides=FAST, resume=False, progress=False)
+    assert counting.calls == 1 and len((tmp_path / JSONL).read_text().splitlines()) == 1
+
+
+def test_identical_variants_run_once():
+    counting = Counting()
+    result = sweep(BASE, [{"fiber_angle": 29.0}, {"k2": 0.84}, {"kappa_g": 1}], executor=counting,
+                   overrides=FAST, progress=False)
+    assert counting.calls == 1 and len(result) == 3
+    assert result.array("t11.thickness")[0] == result.array("t11.thickness")[2]
+
+
+def test_sensitivities():
+    counting = Counting()
+    result = sweep(BASE, [{"kappa_g": 1.0}, {"kappa_g": 1}], executor=counting, overrides=FAST, sensitivities=True,
+                   sensitivity_step=0.05, progress=False)
+    assert counting.calls == 3                                  # the variant and its two neighbours
+    row = result[0]
+    assert result[1] == {**row, "kappa_g": 1}                   # 1 and 1.0 are the same variant
+    assert row["sens[kappa_g].t5.thickness"] == 0.0             # before onset nothing depends on kappa_g
+    s = row["sens[kappa_g].steady.thickness"]
+    assert s < 0
+    # against a direct difference of two steady states (d log thickness / d log kappa_g)
+    lo, hi = (sweep(BASE, {"kappa_g": [math.exp(x)]}, executor="serial", overrides=FAST, progress=False)[0]
+              for x in (-0.05, 0.05))
+    assert s == pytest.approx((hi["steady.thickness"] - lo["steady.thickness"]) / 0.1 / row["steady.thickness"],
+                              rel=1e-9)
+    with pytest.raises(InvalidInputError, match="not swept"):
+        sweep(BASE, {"kappa_g": [1.0]}, overrides=FAST, sensitivities=["k2"])
+
+
+def test_progress_bar_only_on_a_terminal():
+    class Tty(io.StringIO):
+        def isatty(self):
+            return True
+
+    tty, plain = Tty(), io.StringIO()
+    for stream in (tty, plain):
+        bar = Progress(3, stream=stream, interval=0)
+        for k in range(3):
+            bar.update(failed=k == 1)
+        bar.close()
+    assert plain.getvalue() == ""
+    text = tty.getvalue()
+    assert "\r" in text and "3/3 100%" in text and "1 failed" in text and text.endswith("\n")
+
+
+# ------------------------------------------------------------------------------ command and Fig. 4
+def test_sweep_command(tmp_path, capsys):
+    parser = argparse.ArgumentParser()
+    add_sweep_command(parser.add_subparsers(dest="command"))
+    out = tmp_path / "out"
+    args = parser.parse_args(["sweep", BASE, "--param", "kappa_g=100,1", "--param", "K=30,-1",
+                              "--set", "run.end_time=11", "--set", "run.output_times=10,11",
+                              "--set", "run.nodes_per_layer=6", "--set", "run.rtol=1e-5",
+                              "--out", str(out), "--workers", "1"])
+    assert args.func(args) == 0
+    text = capsys.readouterr().out
+    assert "4 variant(s), 4 run now, 0 from" in text and "2 failed" in text and "t11.thickness" in text
+    assert (out / "sweep.csv").exists() and len((out / JSONL).read_text().splitlines()) == 4
+    assert args.func(args) == 0
+    assert "0 run now, 4 from" in capsys.readouterr().out
+
+
+def test_figure4_via_sweep(tmp_path):
+    png, result = figure4_via_sweep(tmp_path, end_time=11.0, times=[0, 5, 10, 10.5, 11], nodes_per_layer=6,
+                                    rtol=1e-4, workers=2, progress=False)
+    assert png.exists() and png.stat().st_size > 10_000
+    assert png.read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+    assert len(result) == 9 and result.column("status") == ["ok"] * 9
+    g = result.array("t11.g_inner")
+    assert g[0] != g[2] and g[3] != g[5] and g[6] < g[7] < g[8]      # a larger pressure step grows more
+    assert (tmp_path / "fig4-sweep" / "sweep.csv").exists()
