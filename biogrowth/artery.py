@@ -3,9 +3,35 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
+
 from .constitutive import (DissipationPotential, EigenstrainField, ElasticEnergy, GrowthEnergy,
                            as_eigenstrain)
-from .errors import InvalidInputError
+from .errors import InvalidInputError, check_number, short_repr
+
+#: the most layers an artery may have
+MAX_LAYERS = 20
+#: the longest layer name accepted
+MAX_NAME = 100
+#: radii accepted (mm)
+RADIUS_RANGE = (1e-6, 1e6)
+#: the thinnest layer accepted, relative to its outer radius (its nodes must stay distinct)
+MIN_RELATIVE_THICKNESS = 1e-6
+#: the largest |omega| of an eigenstrain field over a layer (a logarithmic strain)
+MAX_EIGENSTRAIN = 5.0
+
+
+def check_name(name, key, commas: bool = False) -> str:
+    """A layer (or, with ``commas``, a scene) name: 1 to ``MAX_NAME`` printable characters.
+
+    Layer names head CSV columns, so they may not hold commas.
+    """
+    if not isinstance(name, str):
+        raise InvalidInputError(f"{key} must be a string; got {short_repr(name)}", key="name")
+    if not name or len(name) > MAX_NAME or not name.isprintable() or ("," in name and not commas):
+        rule = "printable characters" if commas else "printable characters without commas (it heads CSV columns)"
+        raise InvalidInputError(f"{key} must be 1 to {MAX_NAME} {rule}; got {short_repr(name)}", key="name")
+    return name
 
 
 class Layer:
@@ -15,19 +41,49 @@ class Layer:
                  growth_energy: GrowthEnergy, dissipation: DissipationPotential,
                  omega1: EigenstrainField | float | dict = 0.0,
                  omega2: EigenstrainField | float | dict = 0.0, name: str = "layer"):
-        a, b = float(inner_radius), float(outer_radius)
-        if not (math.isfinite(a) and math.isfinite(b) and 0 < a < b):
+        name = check_name(name, "layer name")
+        lo, hi = RADIUS_RANGE
+        a = check_number(inner_radius, "inner_radius", gt=0, unit="mm")
+        b = check_number(outer_radius, "outer_radius", gt=0, unit="mm")
+        if not a < b:
             raise InvalidInputError(
-                f"layer {name!r}: radii must be finite with 0 < inner_radius < outer_radius; got {a}, {b}")
+                f"layer {name!r}: outer_radius = {b:g} mm must exceed inner_radius = {a:g} mm "
+                "(radii increase outwards)", key="outer_radius")
+        for key, r in (("inner_radius", a), ("outer_radius", b)):
+            if not lo <= r <= hi:
+                raise InvalidInputError(f"layer {name!r}: {key} = {r:g} mm is outside [{lo:g}, {hi:g}] mm "
+                                        "(radii are in mm: an artery is 0.01 to 30 mm)", key=key)
+        if b - a < MIN_RELATIVE_THICKNESS * b:
+            raise InvalidInputError(
+                f"layer {name!r}: outer_radius - inner_radius = {b - a:.3g} mm is thinner than "
+                f"{MIN_RELATIVE_THICKNESS:g} x outer_radius = {b:g} mm; make the layer thicker or merge it "
+                "with its neighbour", key="outer_radius")
         for key, value, kind in (("elastic", elastic, ElasticEnergy),
                                  ("growth_energy", growth_energy, GrowthEnergy),
                                  ("dissipation", dissipation, DissipationPotential)):
             if not isinstance(value, kind):
-                raise InvalidInputError(f"layer {name!r}: {key} must be a {kind.__name__}; got {value!r}")
+                raise InvalidInputError(f"layer {name!r}: {key} must be a {kind.__name__}; got {short_repr(value)}",
+                                        key=key)
         self.inner_radius, self.outer_radius = a, b
         self.elastic, self.growth_energy, self.dissipation = elastic, growth_energy, dissipation
-        self.omega1, self.omega2 = as_eigenstrain(omega1), as_eigenstrain(omega2)
-        self.name = str(name)
+        try:
+            self.omega1 = as_eigenstrain(omega1)
+        except InvalidInputError as err:
+            raise InvalidInputError(f"eigenstrain.omega1: {err}", key="eigenstrain.omega1") from None
+        try:
+            self.omega2 = as_eigenstrain(omega2)
+        except InvalidInputError as err:
+            raise InvalidInputError(f"eigenstrain.omega2: {err}", key="eigenstrain.omega2") from None
+        self.name = name
+        R = np.linspace(a, b, 9)                     # linear fields peak at the ends; a user's field near them
+        for key, field in (("omega1", self.omega1), ("omega2", self.omega2)):
+            values = np.asarray(field(R), dtype=float)
+            worst = int(np.argmax(np.where(np.isfinite(values), np.abs(values), np.inf)))
+            if not (np.all(np.isfinite(values)) and abs(values[worst]) <= MAX_EIGENSTRAIN):
+                raise InvalidInputError(
+                    f"layer {name!r}: eigenstrain.{key} reaches {values[worst]:.4g} at R = {R[worst]:.4g} mm; "
+                    f"eigenstrains are logarithmic strains, |{key}| <= {MAX_EIGENSTRAIN:g} (a stretch of "
+                    f"e^{MAX_EIGENSTRAIN:g}) over the layer", key=f"eigenstrain.{key}")
 
     @property
     def thickness(self) -> float:
@@ -42,9 +98,16 @@ class Artery:
     """Contiguous layers, inside out: each starts where the previous one ends."""
 
     def __init__(self, layers):
+        if isinstance(layers, (str, bytes, dict)) or not hasattr(layers, "__iter__"):
+            raise InvalidInputError(f"an artery is a list of Layer objects, inside out; got {short_repr(layers)}")
         layers = list(layers)
         if not layers:
             raise InvalidInputError("an artery needs at least one layer")
+        if len(layers) > MAX_LAYERS:
+            raise InvalidInputError(f"an artery has at most {MAX_LAYERS} layers; got {len(layers)}")
+        for k, layer in enumerate(layers):
+            if not isinstance(layer, Layer):
+                raise InvalidInputError(f"layers[{k}] must be a Layer; got {short_repr(layer)}")
         for k, (inner, outer) in enumerate(zip(layers, layers[1:])):
             if not math.isclose(inner.outer_radius, outer.inner_radius, rel_tol=0, abs_tol=1e-12):
                 raise InvalidInputError(

@@ -1,48 +1,100 @@
-"""The ``biogrowth`` command line (INTERFACE.md): ``run``, ``check``, ``scenes``."""
+"""The ``biogrowth`` command line (INTERFACE.md): ``run``, ``check``, ``figures``, ``scenes``.
+
+Exit codes: 0 success; 2 invalid input (scene, arguments, output folder); 3 no equilibrium or a
+failed solve; 1 anything else (an I/O error, or a bug: rerun with ``--debug``); 130 interrupted.
+Errors are one line on stderr; ``--debug`` adds the traceback (and shows warnings).
+
+Outputs of ``run`` (docs/errors.md): every file is written to a temporary file in the output
+folder and renamed into place, so a file present is complete. When a run starts, the outputs of
+an earlier run in that folder are removed (``summary.json`` first), so the folder never mixes
+two runs; ``summary.json`` is written last and only on success. A run that fails or is
+interrupted saves the states accepted so far as ``history-partial.npz`` and
+``history-partial.csv``.
+"""
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import signal
 import sys
 import tempfile
+import traceback
+import warnings
 from pathlib import Path
 
-from .errors import BiogrowthError, InvalidInputError
+from .errors import BiogrowthError, InvalidInputError, one_line
+
+#: what a successful run writes, in the order written (summary.json last: it marks a complete run)
+OUTPUTS = ("history.npz", "history.csv", "growth.png", "summary.json")
+#: what a failed or interrupted run writes: the history so far
+PARTIAL = ("history-partial.npz", "history-partial.csv")
+EXIT_OK, EXIT_ERROR, EXIT_INVALID, EXIT_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+
+
+def _umask() -> int:
+    mask = os.umask(0)
+    os.umask(mask)
+    return mask
 
 
 def _atomic_write(path: Path, write):
-    """Write through a temporary file in the same folder, then rename (no partial outputs)."""
+    """Write through a temporary file in the same folder, then rename (no partial outputs).
+
+    ``write(tmp_path)`` writes the content; it is flushed to disk before the rename, and the
+    file gets the permissions of a normally created one.
+    """
+    path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
     os.close(fd)
     try:
         write(tmp)
+        with open(tmp, "rb") as fh:
+            os.fsync(fh.fileno())
+        os.chmod(tmp, 0o666 & ~_umask())
         os.replace(tmp, path)
     finally:
         if os.path.exists(tmp):
             os.unlink(tmp)
 
 
-class Progress:
-    """A one-line progress indication on stderr, shown once a run has lasted ~2 s."""
+def _remove_outputs(out: Path):
+    """Remove the outputs of an earlier run (summary.json first) and leftover temporary files."""
+    for name in ("summary.json",) + OUTPUTS[:-1] + PARTIAL:
+        (out / name).unlink(missing_ok=True)
+    for name in OUTPUTS + PARTIAL:
+        for tmp in out.glob(f".{name}.*"):
+            tmp.unlink(missing_ok=True)
 
-    def __init__(self, end_time, stream=sys.stderr, after=2.0):
-        import time
 
-        self.clock, self.start, self.end, self.stream, self.after = time.perf_counter, None, end_time, stream, after
-        self.shown = False
+def _output_folder(text) -> Path:
+    out = Path(text)
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {str(out)!r} is a file, not a folder; choose another --out")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InvalidInputError(f"--out {str(out)!r} cannot be created ({err.strerror}); "
+                                "choose another --out") from None
+    if not os.access(out, os.W_OK | os.X_OK):
+        raise InvalidInputError(f"--out {str(out)!r} is not writable; choose another --out")
+    return out
 
-    def __call__(self, sim):
-        now = self.clock()
-        self.start = self.start or now
-        if now - self.start >= self.after:
-            self.stream.write(f"\r  t = {sim.t:8.4g} / {self.end:g}  ({sim.steps} steps, {now - self.start:5.1f} s)")
-            self.stream.flush()
-            self.shown = True
 
-    def close(self):
-        if self.shown:
-            self.stream.write("\n")
+def _save_partial(out: Path, history, err) -> str:
+    """Save the history of a failed run; returns a note for the error line ('' if nothing saved)."""
+    if history is None or len(history) == 0:
+        return "; nothing was recorded before it"
+    try:
+        t = getattr(err, "time", None)
+        history.meta["failed"] = {"error": one_line(err) or type(err).__name__,
+                                  "time": None if t is None else float(t)}
+        _atomic_write(out / PARTIAL[0], history.save)
+        _atomic_write(out / PARTIAL[1], history.to_csv)
+    except Exception as save_err:                  # never hide the run's own error behind this one
+        return f"; the history so far could not be saved ({type(save_err).__name__}: {one_line(save_err)})"
+    return (f"; the history up to t = {float(history.t[-1]):g} ({len(history)} states) is saved in "
+            f"{out / PARTIAL[0]} and {PARTIAL[1]}")
 
 
 def cmd_run(args):
@@ -50,18 +102,19 @@ def cmd_run(args):
     from .scene import execute, load_scene
 
     scene = load_scene(args.scene)
-    out = Path(args.out)
-    out.mkdir(parents=True, exist_ok=True)
-    progress = Progress(scene.run.end_time)
+    out = _output_folder(args.out)
+    _remove_outputs(out)
     try:
-        summary, history, sim, sc = execute(scene, progress)
-    finally:
-        progress.close()
+        summary, history, sim, sc = execute(scene)
+    except (BiogrowthError, KeyboardInterrupt) as err:
+        err.cli_note = _save_partial(out, getattr(err, "history", None), err)
+        raise
     history.meta["output_times"] = list(sc.run.output_times)
     _atomic_write(out / "history.npz", history.save)
     _atomic_write(out / "history.csv", history.to_csv)
     _atomic_write(out / "growth.png", lambda p: plot_history(history, p, sc.name))
-    _atomic_write(out / "summary.json", lambda p: Path(p).write_text(json.dumps(summary, indent=2)))
+    text = json.dumps(summary, indent=2, allow_nan=False)
+    _atomic_write(out / "summary.json", lambda p: Path(p).write_text(text))
     print(f"{sc.name}: {sim.steps} steps in {sim.wall_time:.2f} s ({sim.method}, rtol {sim.rtol:g}, "
           f"nodes per layer {sim.model.nodes_per_layer})")
     for row in summary["outputs"]:
@@ -73,7 +126,7 @@ def cmd_run(args):
         print(f"  steady state: thickness = {ss['thickness']:.5f} mm  g_inner = {ss['g_inner']:.5f}  "
               f"g_outer = {ss['g_outer']:.5f}")
     print(f"wrote {out / 'summary.json'}, history.csv, history.npz, growth.png")
-    return 0
+    return EXIT_OK
 
 
 def cmd_check(args):
@@ -81,7 +134,7 @@ def cmd_check(args):
 
     sc = load_scene(args.scene)
     print(f"{sc.name}: valid ({len(sc.artery)} layer(s), end time {sc.run.end_time:g})")
-    return 0
+    return EXIT_OK
 
 
 def cmd_figures(args):
@@ -92,22 +145,38 @@ def cmd_figures(args):
     if unknown:
         raise InvalidInputError(f"unknown figure(s) {sorted(unknown)}; known: {', '.join(FIGURES)}")
     make_figures(args.out, names)
-    return 0
+    return EXIT_OK
 
 
 def cmd_scenes(args):
     from .scene import builtin_scenes
 
     print("\n".join(builtin_scenes()))
-    return 0
+    return EXIT_OK
 
 
-def main(argv=None):
-    parser = argparse.ArgumentParser(
+class _Parser(argparse.ArgumentParser):
+    """argparse with one-line errors (exit 2, like any invalid input)."""
+
+    def error(self, message):
+        self.exit(EXIT_INVALID, f"biogrowth: error: {one_line(message)} (see '{self.prog} --help')\n")
+
+
+class _Terminated(KeyboardInterrupt):
+    """SIGTERM, raised like Ctrl-C so that temporary files are removed and the history saved."""
+
+
+def _on_sigterm(signum, frame):
+    raise _Terminated()
+
+
+def build_parser():
+    parser = _Parser(
         prog="biogrowth",
         description="Nonlinear mechanics of arterial growth (Kumar & Yavari). SCENE is a YAML/JSON "
-                    "scene file or the name of a built-in scene (see 'biogrowth scenes').")
-    parser.add_argument("--debug", action="store_true", help="show the full traceback on errors")
+                    "scene file or the name of a built-in scene (see 'biogrowth scenes'). Exit codes: "
+                    "0 success, 2 invalid input, 3 no equilibrium or failed solve, 1 other errors.")
+    parser.add_argument("--debug", action="store_true", help="show the full traceback on errors, and warnings")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="run a scene; write summary.json, history.csv/.npz and growth.png")
     p.add_argument("scene")
@@ -122,14 +191,48 @@ def main(argv=None):
     p.set_defaults(func=cmd_figures)
     p = sub.add_parser("scenes", help="list the built-in scenes")
     p.set_defaults(func=cmd_scenes)
-    args = parser.parse_args(argv)
+    from .sweeps import add_sweep_command
+    add_sweep_command(sub)
+    return parser
+
+
+def main(argv=None):
+    args = build_parser().parse_args(argv)
     try:
-        return args.func(args)
+        previous = signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:                              # not the main thread: leave SIGTERM alone
+        previous = None
+    try:
+        with warnings.catch_warnings():
+            if not args.debug:
+                warnings.simplefilter("ignore")      # stderr carries one line, the error, if any
+            return args.func(args)
     except BiogrowthError as err:
         if args.debug:
-            raise
-        print(f"biogrowth: error: {err}", file=sys.stderr)
-        return 2 if isinstance(err, InvalidInputError) else 3
+            traceback.print_exc()
+        print(f"biogrowth: error: {one_line(err)}{getattr(err, 'cli_note', '')}", file=sys.stderr)
+        return EXIT_INVALID if isinstance(err, InvalidInputError) else EXIT_FAILED
+    except KeyboardInterrupt as err:
+        if args.debug:
+            traceback.print_exc()
+        what = "terminated" if isinstance(err, _Terminated) else "interrupted"
+        print(f"biogrowth: {what}{getattr(err, 'cli_note', '')}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    except OSError as err:
+        if args.debug:
+            traceback.print_exc()
+        where = f" {err.filename}" if err.filename else ""
+        print(f"biogrowth: error: cannot read or write{where}: {err.strerror or one_line(err)}", file=sys.stderr)
+        return EXIT_ERROR
+    except Exception as err:                        # a bug: say so in one line, traceback on request
+        if args.debug:
+            traceback.print_exc()
+        print(f"biogrowth: internal error: {type(err).__name__}: {one_line(err)[:300]} (this is a bug; "
+              "rerun with --debug for the traceback and report it)", file=sys.stderr)
+        return EXIT_ERROR
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
 
 
 if __name__ == "__main__":

@@ -1,9 +1,39 @@
-"""biogrowth's exception family: each says what went wrong, where, and what to try."""
+"""biogrowth's exception family: each says what went wrong, where, and what to try.
+
+* :class:`InvalidInputError` -- a parameter, a scene key or a protocol breaks a rule;
+* :class:`NoEquilibriumError` -- no equilibrium exists for the load asked for (a limit point);
+* :class:`SolverError` -- the time integration or a Newton solve cannot go on.
+
+The two run-time errors carry ``time`` and, when raised during a run, ``history``: every state
+accepted before the failure (never discarded); ``last_state`` is the last of them.
+
+The small ``check_*`` helpers below are the one place where "a finite number, not a bool",
+"a whole number in a range" and "a true/false flag" are decided, for the Python constructors
+and the scene reader alike.
+"""
 from __future__ import annotations
+
+import math
+import numbers
 
 
 class BiogrowthError(Exception):
-    """Base of every error biogrowth raises on purpose."""
+    """Base of every error biogrowth raises on purpose.
+
+    ``time`` is where a run stopped (None for input errors), ``history`` what it recorded up to
+    there (None when nothing was recorded).
+    """
+
+    time = None
+    history = None
+
+    @property
+    def last_state(self):
+        """The last accepted :class:`~biogrowth.history.State` before the failure, or None."""
+        h = self.history
+        if h is None or len(h) == 0:
+            return None
+        return h.state(len(h) - 1)
 
 
 class InvalidInputError(BiogrowthError, ValueError):
@@ -18,16 +48,21 @@ class InvalidInputError(BiogrowthError, ValueError):
         self.key = key
 
 
+class InvalidTypeError(InvalidInputError, TypeError):
+    """An argument of the wrong kind (e.g. a number where a function is needed); also a TypeError."""
+
+
 class NoEquilibriumError(BiogrowthError):
     """No equilibrium exists for the requested load (e.g. beyond the limit point).
 
     ``requested`` and ``largest`` are the asked-for and the largest reachable internal pressure
-    (kPa) when the cause is a limit point; ``time`` is when it was asked for.
+    (kPa) when the cause is a limit point; ``time`` is when it was asked for; ``history`` the
+    states accepted before (when raised during a run).
     """
 
-    def __init__(self, message, *, requested=None, largest=None, time=None):
+    def __init__(self, message, *, requested=None, largest=None, time=None, history=None):
         super().__init__(message)
-        self.requested, self.largest, self.time = requested, largest, time
+        self.requested, self.largest, self.time, self.history = requested, largest, time, history
 
 
 class SolverError(BiogrowthError):
@@ -36,3 +71,102 @@ class SolverError(BiogrowthError):
     def __init__(self, message, *, time=None, history=None):
         super().__init__(message)
         self.time, self.history = time, history
+
+
+# ---------------------------------------------------------------------------- input checks
+def short_repr(value, limit=80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else text[:limit - 5] + " ...)"
+
+
+def is_bool(value) -> bool:
+    return isinstance(value, bool) or type(value).__name__ == "bool_"      # numpy.bool_ too
+
+
+def check_number(value, key, *, gt=None, ge=None, lt=None, le=None, unit="", hint="") -> float:
+    """``value`` as a float: a real number (never a bool or a string), finite, within the bounds.
+
+    Raises :class:`InvalidInputError` naming ``key``, the rule, the value and ``hint`` (what to try).
+    """
+    tail = f"; {hint}" if hint else ""
+    if is_bool(value) or not isinstance(value, numbers.Real):
+        raise InvalidInputError(f"{key} must be a number; got {short_repr(value)}{tail}", key=key)
+    try:
+        x = float(value)
+    except (OverflowError, ValueError, TypeError):
+        raise InvalidInputError(f"{key} must be a finite number; got {short_repr(value)}{tail}", key=key) from None
+    if not math.isfinite(x):
+        raise InvalidInputError(f"{key} must be a finite number; got {x!r}{tail}", key=key)
+    rules = [(gt, lambda b: x > b, "> {:g}"), (ge, lambda b: x >= b, ">= {:g}"),
+             (lt, lambda b: x < b, "< {:g}"), (le, lambda b: x <= b, "<= {:g}")]
+    if any(b is not None and not ok(b) for b, ok, _ in rules):
+        wanted = " and ".join(fmt.format(b) for b, _, fmt in rules if b is not None)
+        u = f" {unit}" if unit else ""
+        raise InvalidInputError(f"{key} must be {wanted}{u}; got {x:g}{u}{tail}", key=key)
+    return x
+
+
+def check_integer(value, key, *, lo=None, hi=None, hint="") -> int:
+    """``value`` as an int (a whole number, never a bool) within ``[lo, hi]``."""
+    if is_bool(value) or not isinstance(value, numbers.Real):
+        raise InvalidInputError(f"{key} must be a whole number; got {short_repr(value)}", key=key)
+    if isinstance(value, numbers.Integral):
+        n = int(value)
+    else:
+        x = float(value)
+        if not (math.isfinite(x) and x.is_integer()):
+            raise InvalidInputError(f"{key} must be a whole number; got {short_repr(value)}", key=key)
+        n = int(x)
+    if (lo is not None and n < lo) or (hi is not None and n > hi):
+        span = f"in [{lo}, {hi}]" if lo is not None and hi is not None else (
+            f">= {lo}" if lo is not None else f"<= {hi}")
+        raise InvalidInputError(f"{key} must be {span}; got {n}{'; ' + hint if hint else ''}", key=key)
+    return n
+
+
+def check_bool(value, key) -> bool:
+    """``value`` as a bool: only ``True``/``False`` (not 0/1, not a string)."""
+    if not is_bool(value):
+        raise InvalidInputError(f"{key} must be true or false; got {short_repr(value)}", key=key)
+    return bool(value)
+
+
+def check_pairs(points, key, *, max_points=10_000, value_rule=None):
+    """``[[t0, v0], [t1, v1], ...]`` (or one number, held from t = 0) as a tuple of float pairs.
+
+    Times increase strictly; every entry is a finite number; at most ``max_points`` pairs.
+    ``value_rule`` is a dict of bounds for the values (``check_number`` keywords).
+    """
+    if is_bool(points) or isinstance(points, numbers.Real):
+        points = [[0.0, points]]
+    if isinstance(points, (str, bytes, dict)) or not hasattr(points, "__len__"):
+        raise InvalidInputError(f"{key} must be a number or a list of [time, value] pairs; "
+                                f"got {short_repr(points)}", key=key)
+    if len(points) == 0:
+        raise InvalidInputError(f"{key} needs at least one [time, value] pair", key=key)
+    if len(points) > max_points:
+        raise InvalidInputError(f"{key} has {len(points)} pairs; at most {max_points} are accepted", key=key)
+    out = []
+    for k, pair in enumerate(points):
+        if isinstance(pair, (str, bytes, dict)) or not hasattr(pair, "__len__") or len(pair) != 2:
+            raise InvalidInputError(f"{key}[{k}] must be a [time, value] pair; got {short_repr(pair)}", key=key)
+        t = check_number(pair[0], f"{key}[{k}] time")
+        v = check_number(pair[1], f"{key}[{k}] value", **(value_rule or {}))
+        if out and t <= out[-1][0]:
+            raise InvalidInputError(f"{key} times must increase strictly; [{k}] time {t:g} follows "
+                                    f"{out[-1][0]:g} (sort the pairs, drop duplicates)", key=key)
+        out.append((t, v))
+    return tuple(out)
+
+
+def key_path(parts) -> str:
+    """``layers.0.elastic.mu`` from location parts; odd keys (spaces, control characters) as repr."""
+    def show(p):
+        text = str(p)
+        return text if isinstance(p, int) or (text and text.isprintable() and " " not in text) else repr(p)
+    return ".".join(show(p) for p in parts)
+
+
+def one_line(text) -> str:
+    """``text`` on one line (newlines and runs of spaces become single spaces)."""
+    return " ".join(str(text).split())

@@ -144,6 +144,9 @@ class GrowthSystem:
         T, dT, e_grad = self._gradient(g, jac)
         B = np.bincount(m.dof, omega * F - T, m.n_dof)
         udot, Kd, phi1 = self._invert(omega, B)
+        if not np.all(np.isfinite(udot)):
+            raise SolverError(f"the growth rate is not finite at t = {t:g} (a law gave NaN/inf, or the driving "
+                              "force overflowed); check the layer laws and their parameters", time=t)
         gdot = udot[m.dof]
         # equilibrium unknowns: h(g, y, t) = 0  ->  h_y ydot = -(h_g gdot + h_t)
         h_y, h_g, h_t = self._constraint_derivatives(fl, load)

@@ -269,6 +269,8 @@ class Model:
 
     def _newton(self, g, load, growth, s, lam, maxiter=40, tol=EQUILIBRIUM_TOL):
         """Newton in ``(ln s, lam)`` with exact derivatives and step limits; None if it fails."""
+        if not (s > 0 and math.isfinite(s) and lam > 0 and math.isfinite(lam)):
+            return None                          # e.g. r_i^2 underflowed: let the bracket report it
         x = math.log(s)
         for _ in range(maxiter):
             try:
@@ -335,6 +337,12 @@ class Model:
         if not np.isfinite(P0):
             x = float(np.log(self.artery.inner_radius ** 2))
             P0, _ = pressure(x)
+        if not np.isfinite(P0):
+            where = f" at t = {time:g}" if time is not None else ""
+            raise NoEquilibriumError(
+                f"no equilibrium{where}: the wall stresses are not finite near the current radius "
+                f"(they overflow); check the moduli (k2 especially), the eigenstrains and the axial stretch",
+                requested=target, largest=None, time=time)
         direction = 1.0 if P0 < target else -1.0
         dx, best, xa, Pa = 0.02, P0, x, P0
         while True:
@@ -348,7 +356,14 @@ class Model:
             best = max(best, Pb)
             if (Pb - target) * (Pa - target) <= 0:
                 lo, hi = sorted((xa, xb))
-                x_star = brentq(lambda y: pressure(y)[0] - target, lo, hi, xtol=1e-15, rtol=1e-15)
+                try:
+                    x_star = brentq(lambda y: pressure(y)[0] - target, lo, hi, xtol=1e-15, rtol=1e-15)
+                except ValueError:               # NaN between two finite ends: the stresses overflow there
+                    where = f" at t = {time:g}" if time is not None else ""
+                    raise NoEquilibriumError(
+                        f"no equilibrium{where} for the internal pressure {target:.6g} kPa: the wall stresses "
+                        f"overflow before it is reached; lower the pressure or check the moduli (k2 especially)",
+                        requested=target, largest=None, time=time) from None
                 lam0 = lam[0]
                 fl = self._newton(g, load, growth, np.exp(x_star), lam0)
                 return fl if fl is not None else pressure(x_star)[1]

@@ -1,33 +1,20 @@
 """Loading in time (MODEL.md §5): internal pressure and one axial control."""
 from __future__ import annotations
 
-import math
 from dataclasses import dataclass
 
 import numpy as np
 
-from .errors import InvalidInputError
+from .errors import InvalidInputError, check_number, check_pairs, short_repr
 
 
 class PiecewiseLinear:
     """``[[t0, v0], [t1, v1], ...]`` interpolated linearly, held constant outside; a number is constant."""
 
-    def __init__(self, points, key: str = "value"):
-        if np.ndim(points) == 0:
-            points = [[0.0, points]]
-        try:
-            pts = [(float(t), float(v)) for t, v in points]
-        except (TypeError, ValueError):
-            raise InvalidInputError(f"{key} must be a number or a list of [time, value] pairs; got {points!r}")
-        if not pts:
-            raise InvalidInputError(f"{key} needs at least one [time, value] pair")
-        if not all(math.isfinite(t) and math.isfinite(v) for t, v in pts):
-            raise InvalidInputError(f"{key} entries must be finite; got {pts}")
-        times = [t for t, _ in pts]
-        if any(b <= a for a, b in zip(times, times[1:])):
-            raise InvalidInputError(f"{key} times must increase strictly; got {times}")
-        self.points = tuple(pts)
-        self._t = np.array(times)
+    def __init__(self, points, key: str = "value", value_rule: dict | None = None):
+        pts = check_pairs(points, key, value_rule=value_rule)
+        self.points = pts
+        self._t = np.array([t for t, _ in pts])
         self._v = np.array([v for _, v in pts])
 
     def __call__(self, t):
@@ -73,6 +60,9 @@ class Protocol:
 
     def __init__(self, pressure, axial=None):
         self.pressure = PiecewiseLinear(pressure, "loading.pressure")
+        if axial is not None and not isinstance(axial, dict):
+            raise InvalidInputError("loading.axial must be a mapping such as {'stretch': 1.0}; "
+                                    f"got {short_repr(axial)}", key="loading.axial")
         axial = {"stretch": 1.0} if axial is None else dict(axial)
         modes = [k for k in ("stretch", "force", "closed_end_force") if k in axial]
         unknown = set(axial) - {"stretch", "force", "closed_end_force", "force_control_from"}
@@ -81,16 +71,16 @@ class Protocol:
                 "loading.axial must have exactly one of 'stretch', 'force', 'closed_end_force' "
                 f"(and 'force_control_from' only with 'stretch'); got {sorted(axial)}")
         self.mode = {"stretch": "stretch", "force": "force", "closed_end_force": "closed_end"}[modes[0]]
-        self.axial = PiecewiseLinear(axial[modes[0]], f"loading.axial.{modes[0]}")
+        rule = {"gt": 0, "hint": "a stretch is a ratio of lengths, e.g. 1.0"} if self.mode == "stretch" else None
+        self.axial = PiecewiseLinear(axial[modes[0]], f"loading.axial.{modes[0]}", value_rule=rule)
         self.force_control_from = axial.get("force_control_from")
         if self.force_control_from is not None:
             if self.mode != "stretch":
-                raise InvalidInputError("loading.axial.force_control_from needs 'stretch' control before it")
-            self.force_control_from = float(self.force_control_from)
-            if not math.isfinite(self.force_control_from):
-                raise InvalidInputError("loading.axial.force_control_from must be finite")
-        if self.mode == "stretch" and min(v for _, v in self.axial.points) <= 0:
-            raise InvalidInputError("loading.axial.stretch must be positive")
+                raise InvalidInputError("loading.axial.force_control_from needs 'stretch' control before it; "
+                                        f"got {sorted(axial)}", key="loading.axial.force_control_from")
+            self.force_control_from = check_number(
+                self.force_control_from, "loading.axial.force_control_from", ge=0,
+                hint="it is the time from which the wall force reached then is held")
 
     def load(self, t: float, t_piece: float | None = None, frozen_force: float | None = None) -> Load:
         """The load at ``t``; rates are those of the piece containing ``t_piece`` (default ``t``).

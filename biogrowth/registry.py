@@ -16,11 +16,11 @@ import inspect
 import typing
 from typing import Any
 
-from pydantic import ConfigDict, ValidationError, create_model
+from pydantic import BeforeValidator, ConfigDict, StrictBool, StrictStr, ValidationError, create_model
 
 from .constitutive import (HGO, DissipationPotential, ElasticEnergy, GrowthEnergy, NeoHookean,
                            QuadraticDissipation, QuadraticGrowthEnergy)
-from .errors import InvalidInputError
+from .errors import InvalidInputError, check_integer, check_number, key_path, one_line, short_repr
 
 BASES = {"elastic": ElasticEnergy, "growth_energy": GrowthEnergy, "dissipation": DissipationPotential}
 _LAWS: dict[str, dict[str, type]] = {kind: {} for kind in BASES}
@@ -49,6 +49,22 @@ def suggest(word: str, choices) -> str:
     return f"; did you mean {close[0]!r}?" if close else ""
 
 
+def _number(v):
+    return check_number(v, "value")
+
+
+def _integer(v):
+    return check_integer(v, "value")
+
+
+#: constructor annotations read strictly from files: numbers are finite numbers (not bools, not
+#: strings), flags are true/false; anything richer (tuples, schedules, unions) reaches the
+#: constructor as written, and the constructor checks it (the same rules as in Python)
+_STRICT = {float: typing.Annotated[float, BeforeValidator(_number)],
+           int: typing.Annotated[int, BeforeValidator(_integer)],
+           bool: StrictBool, str: StrictStr}
+
+
 def parameter_model(kind: str, name: str):
     """The pydantic model of a law's scene parameters, built from its constructor signature."""
     key = (kind, name)
@@ -62,39 +78,48 @@ def parameter_model(kind: str, name: str):
         for p in list(inspect.signature(cls.__init__).parameters.values())[1:]:
             if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD):
                 continue
-            annotation = hints.get(p.name, Any)
+            annotation = _STRICT.get(hints.get(p.name, Any), Any)
             default = p.default if p.default is not inspect.Parameter.empty else ...
             fields[p.name] = (annotation, default)
-        _MODELS[key] = create_model(f"{cls.__name__}Parameters", __config__=ConfigDict(extra="forbid"),
-                                    **fields)
+        _MODELS[key] = create_model(f"{cls.__name__}Parameters",
+                                    __config__=ConfigDict(extra="forbid", allow_inf_nan=False), **fields)
     return _MODELS[key]
 
 
 def build_law(kind: str, spec: dict, where: str):
     """Build a law from its scene mapping; errors name ``where`` (the key path) and the rule."""
     if not isinstance(spec, dict):
-        raise InvalidInputError(f"{where} must be a mapping with a 'law' key; got {spec!r}")
+        raise InvalidInputError(f"{where} must be a mapping with a 'law' key; got {short_repr(spec)}")
     name = spec.get("law")
-    if name not in _LAWS[kind]:
-        known = sorted(_LAWS[kind])
-        raise InvalidInputError(f"{where}.law: unknown {kind} law {name!r}{suggest(name, known)} "
+    known = sorted(_LAWS[kind])
+    if not isinstance(name, str) or name not in _LAWS[kind]:
+        what = "missing" if name is None else f"unknown {kind} law {short_repr(name)}"
+        raise InvalidInputError(f"{where}.law: {what}{suggest(name, known) if isinstance(name, str) else ''} "
                                 f"(known: {', '.join(known)})")
     model = parameter_model(kind, name)
     try:
         params = model.model_validate(spec)
     except ValidationError as err:
         first = err.errors()[0]
-        key = ".".join(str(p) for p in first["loc"])
+        key = key_path(first["loc"])
         hint = suggest(first["loc"][-1], model.model_fields) if first["type"] == "extra_forbidden" else ""
-        raise InvalidInputError(f"{where}.{key}: {first['msg']}{hint}") from None
+        cause = (first.get("ctx") or {}).get("error")
+        if isinstance(cause, InvalidInputError):      # "value must be ..." from a strict number
+            text = str(cause).replace("value ", "", 1)
+            raise InvalidInputError(f"{where}.{key} {text}", key=key) from None
+        got = "" if first["type"] in ("missing", "extra_forbidden") else f"; got {short_repr(first.get('input'))}"
+        raise InvalidInputError(f"{where}.{key}: {one_line(first['msg'])}{got}{hint}", key=key) from None
     kwargs = {k: v for k, v in params.model_dump().items() if k != "law"}
     try:
         return _LAWS[kind][name](**kwargs)
     except InvalidInputError as err:
+        text = str(err)
+        if err.key and text.startswith(str(err.key)):
+            raise InvalidInputError(f"{where}.{text}", key=err.key) from None
         at = f"{where}.{err.key}" if err.key else where
-        raise InvalidInputError(f"{at}: {err}", key=err.key) from None
-    except (TypeError, ValueError) as err:
-        raise InvalidInputError(f"{where}: {err}") from None
+        raise InvalidInputError(f"{at}: {text}", key=err.key) from None
+    except (TypeError, ValueError, ArithmeticError) as err:
+        raise InvalidInputError(f"{where}: {name} law refused its parameters: {one_line(err)}") from None
 
 
 def law_to_scene(law) -> dict:

@@ -1,52 +1,128 @@
-"""Scenes: the file schema of INTERFACE.md as pydantic models, ``load_scene`` and ``run_scene``."""
+"""Scenes: the file schema of INTERFACE.md as pydantic models, ``load_scene`` and ``run_scene``.
+
+Reading is safe: a file is at most ``MAX_FILE_BYTES``, parsed with ``yaml.safe_load`` semantics
+(YAML 1.2 numbers, so ``1e-6`` is a number) or ``json``, at most ``MAX_DEPTH`` levels deep and
+``MAX_ELEMENTS`` values in all. Every number must be finite and a number (not a bool, not a
+string); every failure is an :class:`InvalidInputError` whose message names the key path, the
+value and the rule.
+"""
 from __future__ import annotations
 
 import json
+import os
+import re
 from importlib import resources
 from pathlib import Path
-from typing import Union
+from typing import Literal, Annotated, Union
 
 import numpy as np
 import yaml
-from pydantic import BaseModel, ConfigDict, Field, ValidationError, field_validator, model_validator
+from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Field, StrictBool, StrictStr,
+                      Tag, ValidationError, field_validator, model_validator)
 
-from .artery import Artery, Layer
-from .errors import InvalidInputError
+from .artery import MAX_LAYERS, Artery, Layer, check_name
+from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
+                     one_line, short_repr)
 from .registry import build_law, law_to_scene, suggest
 from .protocol import Protocol
 from .simulation import METHODS, Simulation
 
-Number = float
-Series = Union[Number, list[tuple[Number, Number]]]
+#: a scene file larger than this is refused (bytes)
+MAX_FILE_BYTES = 1_000_000
+#: the deepest nesting of mappings and lists accepted
+MAX_DEPTH = 20
+#: the most values (mapping entries and list items, all levels) a scene may hold
+MAX_ELEMENTS = 100_000
+#: nodes per layer accepted
+NODES_RANGE = (3, 200)
+#: the most output times, and the most [time, value] pairs of one series
+MAX_OUTPUT_TIMES = 10_000
+MAX_POINTS = 10_000
+
+
+# ---------------------------------------------------------------------------- value types
+def _number(v):
+    if is_bool(v) or not isinstance(v, (int, float, np.integer, np.floating)):
+        raise ValueError(f"must be a number; got {short_repr(v)}")
+    try:
+        x = float(v)
+    except OverflowError:
+        raise ValueError(f"must be a finite number; got {short_repr(v)}") from None
+    if not np.isfinite(x):
+        raise ValueError(f"must be a finite number; got {x!r}")
+    return x
+
+
+def _nodes(v):
+    return check_integer(v, "nodes_per_layer", lo=NODES_RANGE[0], hi=NODES_RANGE[1],
+                         hint="4-6 for a quick look, 12-16 for the paper's figures")
+
+
+#: a finite real number (no bool, no string, no NaN/inf)
+Num = Annotated[float, BeforeValidator(_number)]
+Nodes = Annotated[int, BeforeValidator(_nodes)]
+Pair = tuple[Num, Num]
+
+
+def _kind(v):
+    return "pairs" if isinstance(v, (list, tuple)) else "number"
+
+
+#: a constant, or [[t, value], ...] piecewise linear
+Series = Annotated[Union[Annotated[Num, Tag("number")],
+                         Annotated[list[Pair], Field(min_length=1, max_length=MAX_POINTS), Tag("pairs")]],
+                   Discriminator(_kind)]
+#: union tags that pydantic puts into error locations (never scene keys)
+_TAGS = {"number", "pairs", "field"}
+
+
+def _check_series(v, key):
+    if isinstance(v, list):
+        times = [t for t, _ in v]
+        for k in range(1, len(times)):
+            if times[k] <= times[k - 1]:
+                raise ValueError(f"{key} times must increase strictly; [{k}] time {times[k]:g} follows "
+                                 f"{times[k - 1]:g} (sort the pairs, drop duplicates)")
+    return v
 
 
 class _Strict(BaseModel):
-    model_config = ConfigDict(extra="forbid", frozen=True)
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False)
 
 
 class LinearFieldModel(_Strict):
-    a: float = 0.0
-    b: float = 0.0
+    a: Num = 0.0
+    b: Num = 0.0
+
+
+Field1D = Annotated[Union[Annotated[Num, Tag("number")], Annotated[LinearFieldModel, Tag("field")]],
+                    Discriminator(lambda v: "field" if isinstance(v, (dict, LinearFieldModel)) else "number")]
 
 
 class EigenstrainModel(_Strict):
-    omega1: Union[float, LinearFieldModel] = 0.0
-    omega2: Union[float, LinearFieldModel] = 0.0
+    omega1: Field1D = 0.0
+    omega2: Field1D = 0.0
 
 
 class LayerModel(_Strict):
-    name: str
-    inner_radius: float = Field(gt=0, description="mm")
-    outer_radius: float = Field(gt=0, description="mm")
+    name: StrictStr
+    inner_radius: Num = Field(gt=0, description="mm")
+    outer_radius: Num = Field(gt=0, description="mm")
     elastic: dict = Field(description="an elastic law: {law: hgo | neo-hookean | ..., parameters}")
     growth_energy: dict = Field(description="a growth energy: {law: quadratic, kappa_g, kappa_hat}")
     dissipation: dict = Field(description="a dissipation potential: {law: quadratic, K}")
     eigenstrain: EigenstrainModel = EigenstrainModel()
 
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v):
+        return check_name(v, "name")
+
     @model_validator(mode="after")
     def _radii(self):
         if not self.inner_radius < self.outer_radius:
-            raise ValueError("inner_radius must be less than outer_radius")
+            raise ValueError(f"outer_radius = {self.outer_radius:g} mm must exceed inner_radius = "
+                             f"{self.inner_radius:g} mm (radii increase outwards)")
         return self
 
     def build(self, where: str):
@@ -59,57 +135,117 @@ class LayerModel(_Strict):
                          laws["dissipation"], field(self.eigenstrain.omega1), field(self.eigenstrain.omega2),
                          self.name)
         except InvalidInputError as err:
-            raise InvalidInputError(f"{where}: {err}") from None
+            text = str(err).removeprefix(f"layer {self.name!r}: ")     # the path names the layer
+            raise InvalidInputError(_at(where, InvalidInputError(text, key=err.key)), key=err.key) from None
 
 
 class AxialModel(_Strict):
     stretch: Series | None = None
-    force_control_from: float | None = None
+    force_control_from: Num | None = Field(None, ge=0)
     force: Series | None = None
     closed_end_force: Series | None = None
+
+    @field_validator("stretch", "force", "closed_end_force")
+    @classmethod
+    def _ordered(cls, v, info):
+        return _check_series(v, info.field_name)
+
+    @model_validator(mode="after")
+    def _one_mode(self):
+        modes = [k for k in ("stretch", "force", "closed_end_force") if getattr(self, k) is not None]
+        if len(modes) != 1:
+            raise ValueError("give exactly one of 'stretch', 'force', 'closed_end_force'; got "
+                             f"{modes or 'none'}")
+        if self.force_control_from is not None and modes != ["stretch"]:
+            raise ValueError("force_control_from needs 'stretch' control before it")
+        return self
 
 
 class LoadingModel(_Strict):
     pressure: Series
     axial: AxialModel = AxialModel(stretch=1.0)
 
+    @field_validator("pressure")
+    @classmethod
+    def _ordered(cls, v, info):
+        return _check_series(v, info.field_name)
+
 
 class GrowthModel(_Strict):
-    homeostatic_time: float = Field(ge=0)
-    onset_time: float = Field(ge=0)
+    homeostatic_time: Num = Field(ge=0)
+    onset_time: Num = Field(ge=0)
 
 
 class RunModel(_Strict):
-    end_time: float = Field(gt=0)
-    output_times: list[float] = []
-    steady_state: bool = False
-    rtol: float = Field(1e-8, ge=1e-14, lt=1)
-    nodes_per_layer: Union[int, list[int]] = 16
-    method: str = "Radau"
+    end_time: Num = Field(gt=0)
+    output_times: Annotated[list[Num], Field(max_length=MAX_OUTPUT_TIMES)] = []
+    steady_state: StrictBool = False
+    rtol: Num = Field(1e-8, ge=1e-14, lt=1)
+    nodes_per_layer: Union[Nodes, Annotated[list[Nodes], Field(min_length=1, max_length=MAX_LAYERS)],
+                           Literal["auto"]] = Field(
+        "auto", description="GLL nodes per layer, one count per layer, or 'auto': the fewest whose "
+                            "spatial error is below rtol/10 (Simulation.choose_nodes)")
+    method: StrictStr = Field("BDF", description="time integrator: " + ", ".join(sorted(METHODS)))
 
     @field_validator("method")
     @classmethod
     def _method(cls, v):
         if v not in METHODS:
-            raise ValueError(f"method must be one of {sorted(METHODS)}")
+            raise ValueError(f"method must be one of {sorted(METHODS)}; got {v!r}{suggest(v, METHODS)}")
+        return v
+
+    @field_validator("output_times")
+    @classmethod
+    def _output_times(cls, v):
+        for k in range(1, len(v)):
+            if v[k] <= v[k - 1]:
+                raise ValueError(f"output_times must increase strictly; [{k}] = {v[k]:g} follows "
+                                 f"{v[k - 1]:g} (sort them, drop duplicates)")
         return v
 
 
 class SceneModel(_Strict):
-    name: str
-    layers: list[LayerModel] = Field(min_length=1)
+    name: StrictStr
+    layers: list[LayerModel] = Field(min_length=1, max_length=MAX_LAYERS)
     loading: LoadingModel
     growth: GrowthModel
     run: RunModel
+
+    @field_validator("name")
+    @classmethod
+    def _name(cls, v):
+        return check_name(v, "name", commas=True)
 
     @model_validator(mode="after")
     def _times(self):
         g, r = self.growth, self.run
         if not g.homeostatic_time <= g.onset_time <= r.end_time:
-            raise ValueError("times must satisfy homeostatic_time <= onset_time <= end_time")
-        if any(not 0 <= t <= r.end_time for t in r.output_times):
-            raise ValueError("output_times must lie in [0, end_time]")
+            raise ValueError(
+                "times must satisfy homeostatic_time <= onset_time <= end_time; got growth.homeostatic_time = "
+                f"{g.homeostatic_time:g}, growth.onset_time = {g.onset_time:g}, run.end_time = {r.end_time:g}")
+        outside = [t for t in r.output_times if not 0 <= t <= r.end_time]
+        if outside:
+            raise ValueError(f"run.output_times must lie in [0, end_time = {r.end_time:g}]; got {outside[0]:g} "
+                             "(raise run.end_time or drop it)")
+        if isinstance(r.nodes_per_layer, list) and len(r.nodes_per_layer) != len(self.layers):
+            raise ValueError(f"run.nodes_per_layer lists {len(r.nodes_per_layer)} counts for "
+                             f"{len(self.layers)} layer(s); give one per layer or a single number")
+        fc = self.loading.axial.force_control_from
+        if r.steady_state and fc is not None and fc > g.onset_time:
+            raise ValueError(f"run.steady_state needs the wall force frozen by onset: loading.axial."
+                             f"force_control_from = {fc:g} is after growth.onset_time = {g.onset_time:g}; "
+                             "move it before onset or set steady_state: false")
         return self
+
+
+def _at(where: str, err: InvalidInputError) -> str:
+    """``where.key ...`` when the message starts with the key, else ``where: message``."""
+    text = str(err)
+    if text.startswith("invalid scene: "):
+        return text
+    if err.key and text.startswith(str(err.key)):
+        return f"{where}.{text}"
+    return f"{where}: {text}"
 
 
 class Scene:
@@ -118,9 +254,14 @@ class Scene:
     def __init__(self, model: SceneModel):
         self.model = model
         self.name = model.name
-        self.artery = Artery([layer.build(f"layers.{k}") for k, layer in enumerate(model.layers)])
-        axial = {k: v for k, v in model.loading.axial.model_dump().items() if v is not None}
-        self.protocol = Protocol(model.loading.pressure, axial)
+        try:
+            self.artery = Artery([layer.build(f"layers.{k}") for k, layer in enumerate(model.layers)])
+            axial = {k: v for k, v in model.loading.axial.model_dump().items() if v is not None}
+            self.protocol = Protocol(model.loading.pressure, axial)
+        except InvalidInputError as err:
+            text = str(err)
+            raise InvalidInputError(text if text.startswith("invalid scene: ") else f"invalid scene: {text}",
+                                    key=err.key) from None
         self.run = model.run
         self.growth = model.growth
 
@@ -138,7 +279,8 @@ class Scene:
     def simulation(self) -> Simulation:
         return Simulation(self.artery, self.protocol, homeostatic_time=self.growth.homeostatic_time,
                           onset_time=self.growth.onset_time, nodes_per_layer=self.run.nodes_per_layer,
-                          rtol=self.run.rtol, method=self.run.method, output_times=self.run.output_times)
+                          rtol=self.run.rtol, method=self.run.method, output_times=self.run.output_times,
+                          end_time=self.run.end_time)
 
 
 def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset_time, **run) -> dict:
@@ -149,9 +291,12 @@ def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset
         "dissipation": law_to_scene(layer.dissipation),
         "eigenstrain": {"omega1": layer.omega1.to_scene(), "omega2": layer.omega2.to_scene()},
     } for layer in artery]
+    try:
+        run = RunModel(**run).model_dump()
+    except ValidationError as err:
+        raise InvalidInputError(_message(err, ("run",))) from None
     return {"name": name, "layers": layers, "loading": protocol.to_scene(),
-            "growth": {"homeostatic_time": float(homeostatic_time), "onset_time": float(onset_time)},
-            "run": RunModel(**run).model_dump()}
+            "growth": {"homeostatic_time": homeostatic_time, "onset_time": onset_time}, "run": run}
 
 
 def builtin_scenes() -> list[str]:
@@ -159,36 +304,141 @@ def builtin_scenes() -> list[str]:
     return sorted(p.name[:-5] for p in resources.files("biogrowth.scenes").iterdir() if p.name.endswith(".yaml"))
 
 
+# ---------------------------------------------------------------------------- reading
+class _Loader(yaml.SafeLoader):
+    """``yaml.SafeLoader`` (no Python objects) reading YAML 1.2 numbers: ``1e-6`` is a float."""
+
+
+_Loader.add_implicit_resolver(
+    "tag:yaml.org,2002:float",
+    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
+
+#: flow brackets deeper than this are refused before parsing (the parsers recurse)
+_MAX_FLOW_DEPTH = 100
+
+
+def _flow_depth(text: str) -> int:
+    depth = deepest = 0
+    for ch in text:
+        if ch in "[{":
+            depth += 1
+            deepest = max(deepest, depth)
+        elif ch in "]}":
+            depth = max(0, depth - 1)
+    return deepest
+
+
+def check_structure(data, what="scene"):
+    """Refuse nesting deeper than ``MAX_DEPTH`` or more than ``MAX_ELEMENTS`` values (iteratively)."""
+    stack, count = [(data, 0)], 0
+    while stack:
+        node, depth = stack.pop()
+        if isinstance(node, dict):
+            children = list(node.values())
+        elif isinstance(node, (list, tuple)):
+            children = list(node)
+        else:
+            continue
+        if depth >= MAX_DEPTH:
+            raise InvalidInputError(f"{what} is nested more than {MAX_DEPTH} levels deep; a scene needs "
+                                    "about 6 (see INTERFACE.md)")
+        count += len(children)
+        if count > MAX_ELEMENTS:
+            raise InvalidInputError(f"{what} holds more than {MAX_ELEMENTS} values; shorten its lists "
+                                    f"(at most {MAX_POINTS} pairs per series, {MAX_OUTPUT_TIMES} output times)")
+        stack.extend((c, depth + 1) for c in children)
+
+
+def _parse(text: str, label: str, json_first: bool):
+    if _flow_depth(text) > _MAX_FLOW_DEPTH:
+        raise InvalidInputError(f"scene {label} is nested more than {MAX_DEPTH} levels deep")
+    try:
+        return json.loads(text) if json_first else yaml.load(text, Loader=_Loader)
+    except RecursionError:
+        raise InvalidInputError(f"scene {label} is nested more than {MAX_DEPTH} levels deep") from None
+    except json.JSONDecodeError as err:
+        raise InvalidInputError(f"scene {label} is not valid JSON: {err.msg} at line {err.lineno}, "
+                                f"column {err.colno}") from None
+    except yaml.YAMLError as err:
+        mark = getattr(err, "problem_mark", None)
+        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = getattr(err, "problem", None) or str(err)
+        raise InvalidInputError(f"scene {label} is not valid YAML: {one_line(problem)}{where}") from None
+
+
 def _read(source) -> dict:
     if isinstance(source, dict):
-        return source
-    path = Path(source)
-    if not path.exists() and str(source) in builtin_scenes():
-        text = resources.files("biogrowth.scenes").joinpath(f"{source}.yaml").read_text()
-    elif path.exists():
-        text = path.read_text()
+        data = source
     else:
-        raise InvalidInputError(f"scene {str(source)!r} is neither a file nor a built-in scene "
-                                f"(built-in: {', '.join(builtin_scenes())})")
-    try:
-        data = json.loads(text) if path.suffix == ".json" else yaml.safe_load(text)
-    except (yaml.YAMLError, json.JSONDecodeError) as err:
-        raise InvalidInputError(f"scene {str(source)!r} is not valid YAML/JSON: {err}") from None
+        if not isinstance(source, (str, os.PathLike)):
+            raise InvalidInputError(f"a scene is a mapping, a file path or a built-in name; got "
+                                    f"{short_repr(source)}")
+        path = Path(source)
+        label = repr(str(source))
+        try:
+            exists = path.exists()
+        except (OSError, ValueError):
+            exists = False
+        if not exists and str(source) in builtin_scenes():
+            text = resources.files("biogrowth.scenes").joinpath(f"{source}.yaml").read_text()
+        elif exists:
+            try:
+                if path.is_dir():
+                    raise InvalidInputError(f"scene {label} is a folder; give a .yaml or .json file")
+                size = path.stat().st_size
+                if size > MAX_FILE_BYTES:
+                    raise InvalidInputError(f"scene {label} is {size} bytes; scene files are at most "
+                                            f"{MAX_FILE_BYTES} bytes (a scene is a few hundred)")
+                raw = path.read_bytes()[:MAX_FILE_BYTES + 1]
+            except OSError as err:
+                raise InvalidInputError(f"scene {label} cannot be read: {err.strerror or err}") from None
+            try:
+                text = raw.decode("utf-8")
+            except UnicodeDecodeError:
+                raise InvalidInputError(f"scene {label} is not UTF-8 text (is it a YAML/JSON file?)") from None
+        else:
+            names = builtin_scenes()
+            raise InvalidInputError(f"scene {label} is neither a file nor a built-in scene"
+                                    f"{suggest(str(source), names)} (built-in: {', '.join(names)})")
+        if len(text) > MAX_FILE_BYTES:
+            raise InvalidInputError(f"scene {label} is longer than {MAX_FILE_BYTES} characters")
+        data = _parse(text, label, path.suffix.lower() == ".json")
     if not isinstance(data, dict):
-        raise InvalidInputError(f"scene {str(source)!r} must be a mapping at the top level")
+        raise InvalidInputError(f"a scene must be a mapping (name:, layers:, loading:, growth:, run:) at the "
+                                f"top level; got {type(data).__name__}")
+    check_structure(data)
     return data
 
 
+def _message(err: ValidationError, prefix=()) -> str:
+    """One line naming the key path, the value and the rule of the first pydantic error."""
+    first = err.errors()[0]
+    loc = tuple(prefix) + tuple(p for p in first["loc"] if p not in _TAGS and not (
+        isinstance(p, str) and ("[" in p or p.startswith("function-"))))
+    key = key_path(loc) or "(scene)"
+    cause = (first.get("ctx") or {}).get("error")
+    if first["type"] == "value_error" and cause is not None:
+        text = one_line(cause)
+        if loc and isinstance(loc[-1], str) and text.startswith(loc[-1] + " "):    # "pressure times must ..."
+            return f"invalid scene: {key_path(loc[:-1])}.{text}" if loc[:-1] else f"invalid scene: {text}"
+        return f"invalid scene: {key}: {text}"
+    hint = suggest(loc[-1], _KEYS) if first["type"] == "extra_forbidden" and loc else ""
+    got = "" if first["type"] in ("missing", "extra_forbidden") else f"; got {short_repr(first.get('input'))}"
+    return f"invalid scene: {key}: {one_line(first['msg'])}{got}{hint}"
+
+
 def load_scene(source) -> Scene:
-    """Validate a scene (a dict, a path, or a built-in name) and build its objects."""
+    """Validate a scene (a dict, a path, or a built-in name) and build its objects.
+
+    Raises :class:`InvalidInputError` naming the key path, the value and the rule.
+    """
+    if isinstance(source, Scene):
+        return source
     data = _read(source)
     try:
         model = SceneModel.model_validate(data)
     except ValidationError as err:
-        first = err.errors()[0]
-        key = ".".join(str(p) for p in first["loc"]) or "(scene)"
-        hint = suggest(first["loc"][-1], _KEYS) if first["type"] == "extra_forbidden" else ""
-        raise InvalidInputError(f"invalid scene: {key}: {first['msg']}{hint}") from None
+        raise InvalidInputError(_message(err)) from None
     return Scene(model)
 
 
@@ -240,12 +490,57 @@ def execute(scene, progress=None):
     """Run a scene; returns ``(summary, history, simulation, scene)``.
 
     ``progress(sim)``, if given, is called after every accepted step.
+
+    Failures are :class:`BiogrowthError` subclasses; a :class:`NoEquilibriumError` or
+    :class:`SolverError` raised during the run carries ``time`` and ``history`` (the states
+    accepted until then, never discarded). Arithmetic failures of the numerics become a
+    :class:`SolverError`; an interrupted run (KeyboardInterrupt) carries ``history`` too.
     """
     sc = scene if isinstance(scene, Scene) else load_scene(scene)
-    sim = sc.simulation()
-    for _ in sim.iterate(sc.run.end_time):
-        if progress is not None:
-            progress(sim)
-    history = sim.run(sc.run.end_time)
-    steady = sim.steady_state() if sc.run.steady_state else None
-    return summarize(sc, sim, history, steady), history, sim, sc
+    sim = None
+    try:
+        sim = sc.simulation()
+        for _ in sim.iterate(sc.run.end_time):
+            if progress is not None:
+                progress(sim)
+        history = sim.run(sc.run.end_time)
+        steady = sim.steady_state() if sc.run.steady_state else None
+        summary = summarize(sc, sim, history, steady)
+        _check_finite(summary, sim)
+    except BiogrowthError as err:
+        if sim is not None and not isinstance(err, InvalidInputError):
+            if err.history is None:
+                err.history = sim.history
+            if err.time is None:
+                err.time = sim.t
+        raise
+    except (ArithmeticError, np.linalg.LinAlgError) as err:
+        t = sim.t if sim is not None else 0.0
+        raise SolverError(f"the numerics failed at t = {t:g} ({type(err).__name__}: {one_line(err)}); the "
+                          "history up to there is kept (try a smaller rtol, more nodes, or milder parameters)",
+                          time=t, history=sim.history if sim is not None else None) from err
+    except KeyboardInterrupt as err:
+        if sim is not None:
+            err.history = sim.history
+        raise
+    return summary, history, sim, sc
+
+
+def _check_finite(summary, sim):
+    """A last guard: no NaN or inf reaches a summary."""
+    bad = []
+
+    def walk(node, path):
+        if isinstance(node, dict):
+            for k, v in node.items():
+                walk(v, f"{path}.{k}" if path else str(k))
+        elif isinstance(node, (list, tuple)):
+            for k, v in enumerate(node):
+                walk(v, f"{path}.{k}")
+        elif isinstance(node, float) and not np.isfinite(node):
+            bad.append(path)
+
+    walk(summary, "")
+    if bad:
+        raise SolverError(f"the summary holds a non-finite value at {bad[0]} (t = {sim.t:g}); try a smaller "
+                          "rtol or more nodes", time=sim.t, history=sim.history)

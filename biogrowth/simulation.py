@@ -15,7 +15,7 @@ import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from .artery import Artery
-from .errors import BiogrowthError, InvalidInputError, SolverError
+from .errors import BiogrowthError, InvalidInputError, SolverError, check_integer, check_number
 from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem
 from .history import History, State
 from .mechanics import TWO_PI, Model
@@ -43,14 +43,24 @@ class Simulation:
                  onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "BDF",
                  output_times=(), pre_onset_samples: int = 4, end_time: float | None = None,
                  max_steps: int = 200_000):
-        t_h, t_on = float(homeostatic_time), float(onset_time)
-        if not (np.isfinite(t_h) and np.isfinite(t_on) and 0 <= t_h <= t_on):
+        t_h = check_number(homeostatic_time, "homeostatic_time", ge=0)
+        t_on = check_number(onset_time, "onset_time", ge=0)
+        if not t_h <= t_on:
             raise InvalidInputError(
                 f"growth times must satisfy 0 <= homeostatic_time <= onset_time; got {t_h}, {t_on}")
         if method not in METHODS:
             raise InvalidInputError(f"method must be one of {sorted(METHODS)}; got {method!r}")
-        if not (np.isfinite(rtol) and 1e-14 <= rtol < 1):
-            raise InvalidInputError(f"rtol must be in [1e-14, 1); got {rtol!r}")
+        rtol = check_number(rtol, "rtol", ge=1e-14, lt=1)
+        if not isinstance(nodes_per_layer, str):          # 'auto' is checked below
+            counts = [nodes_per_layer] * len(artery) if np.ndim(nodes_per_layer) == 0 else list(nodes_per_layer)
+            if len(counts) != len(artery):
+                raise InvalidInputError(f"nodes_per_layer lists {len(counts)} counts for {len(artery)} layer(s); "
+                                        "give one per layer or a single number", key="nodes_per_layer")
+            nodes_per_layer = [check_integer(n, "nodes_per_layer", lo=3, hi=200) for n in counts]
+        if len(output_times) > 10_000:
+            raise InvalidInputError(f"output_times holds {len(output_times)} times; at most 10000",
+                                    key="output_times")
+        output_times = [check_number(t, "output_times", ge=0) for t in output_times]
         self.artery, self.protocol = artery, protocol
         self.homeostatic_time, self.onset_time = t_h, t_on
         self.rtol, self.method = float(rtol), method
@@ -167,6 +177,11 @@ class Simulation:
             if getattr(err, "time", None) is None:
                 err.time = self.t
             raise
+        except (ArithmeticError, np.linalg.LinAlgError) as err:
+            self._solver = None
+            raise SolverError(f"the numerics failed after t = {self.t:g} ({type(err).__name__}: {err}); the "
+                              "history up to there is kept (try a smaller rtol or milder parameters)",
+                              time=self.t, history=self.history) from err
         finally:
             self.wall_time += _time.perf_counter() - start
         self.steps += 1

@@ -5,7 +5,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import check_number
 
 
 class DissipationPotential(ABC):
@@ -51,9 +51,8 @@ class QuadraticDissipation(DissipationPotential):
     law = "quadratic"
 
     def __init__(self, K: float):
-        if not np.isfinite(K) or K <= 0:
-            raise InvalidInputError(f"K must be finite and positive; got {K!r}", key="K")
-        self.K = float(K)
+        self.K = check_number(K, "K", gt=0, unit="kPa per unit time",
+                              hint="K = 0 would make growth instantaneous; take a small positive K")
         self.quadratic_modulus = self.K
 
     def potential(self, rate):

@@ -5,7 +5,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, check_number
 
 
 class EigenstrainField(ABC):
@@ -31,9 +31,7 @@ class ConstantEigenstrain(EigenstrainField):
     """``omega = value``."""
 
     def __init__(self, value: float = 0.0):
-        if not np.isfinite(value):
-            raise InvalidInputError(f"an eigenstrain must be finite; got {value!r}")
-        self.value = float(value)
+        self.value = check_number(value, "eigenstrain", hint="an eigenstrain is a number or {a: ..., b: ...}")
 
     def __call__(self, R):
         return np.full(np.shape(R), self.value)
@@ -50,9 +48,8 @@ class LinearEigenstrain(EigenstrainField):
     """``omega = a + b R`` (R in mm; the paper's ``omega2 = -1.9 + 1.54 R``)."""
 
     def __init__(self, a: float, b: float):
-        if not (np.isfinite(a) and np.isfinite(b)):
-            raise InvalidInputError(f"eigenstrain coefficients must be finite; got a={a!r}, b={b!r}")
-        self.a, self.b = float(a), float(b)
+        self.a = check_number(a, "eigenstrain a")
+        self.b = check_number(b, "eigenstrain b", unit="per mm")
 
     def __call__(self, R):
         return self.a + self.b * np.asarray(R, dtype=float)
@@ -70,5 +67,9 @@ def as_eigenstrain(value) -> EigenstrainField:
     if isinstance(value, EigenstrainField):
         return value
     if isinstance(value, dict):
+        unknown = sorted(str(k) for k in set(value) - {"a", "b"})
+        if unknown:
+            raise InvalidInputError(f"a linear eigenstrain takes only 'a' and 'b' (omega = a + b R); "
+                                    f"got {unknown}")
         return LinearEigenstrain(value.get("a", 0.0), value.get("b", 0.0))
     return ConstantEigenstrain(value)

@@ -14,9 +14,20 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, short_repr, check_number
 
 N_INVARIANTS = 9
+
+
+def check_fiber_angles(angles, key="fiber_angles") -> tuple[float, float]:
+    """Two finite angles in [-90, 90] degrees (from the circumferential direction)."""
+    rule = f"{key} must be two angles in [-90, 90] degrees (e.g. [29, -29])"
+    if isinstance(angles, (str, bytes, dict)) or not hasattr(angles, "__len__") or len(angles) != 2:
+        raise InvalidInputError(f"{rule}; got {short_repr(angles)}", key=key)
+    out = tuple(check_number(a, key) for a in angles)
+    if not all(-90.0 <= a <= 90.0 for a in out):
+        raise InvalidInputError(f"{rule}; got {list(out)}", key=key)
+    return out
 
 
 class ElasticEnergy(ABC):
@@ -72,11 +83,16 @@ class ElasticSum(ElasticEnergy):
     def __init__(self, terms):
         flat = []
         for term in terms:
+            if not isinstance(term, ElasticEnergy):
+                raise InvalidInputError(f"an elastic sum adds ElasticEnergy terms; got {short_repr(term)}",
+                                        key="terms")
             flat.extend(term.terms if isinstance(term, ElasticSum) else [term])
         angles = {t.fiber_angles for t in flat if t.fiber_angles is not None}
         if len(angles) > 1:
             raise InvalidInputError(
                 f"elastic terms of one layer must share their fibre angles; got {sorted(angles)}")
+        if not flat:
+            raise InvalidInputError("an elastic sum needs at least one term", key="terms")
         self.terms = tuple(flat)
         self.fiber_angles = angles.pop() if angles else None
 

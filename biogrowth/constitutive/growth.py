@@ -15,7 +15,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, check_number, check_pairs
 
 from .elastic import N_INVARIANTS
 
@@ -26,18 +26,8 @@ class Schedule:
     Before ``t0`` the first value holds. A plain number is a constant schedule.
     """
 
-    def __init__(self, steps):
-        if np.ndim(steps) == 0:
-            steps = [[0.0, float(steps)]]
-        steps = [(float(t), float(v)) for t, v in steps]
-        if not steps:
-            raise InvalidInputError("a schedule needs at least one [time, value] pair")
-        times = [t for t, _ in steps]
-        if any(b <= a for a, b in zip(times, times[1:])):
-            raise InvalidInputError(f"schedule times must increase strictly; got {times}")
-        if not all(np.isfinite(t) and np.isfinite(v) for t, v in steps):
-            raise InvalidInputError(f"schedule entries must be finite; got {steps}")
-        self.steps = tuple(steps)
+    def __init__(self, steps, key: str = "schedule", value_rule: dict | None = None):
+        self.steps = check_pairs(steps, key, value_rule=value_rule)
 
     def __call__(self, t: float) -> float:
         value = self.steps[0][1]
@@ -118,12 +108,15 @@ class QuadraticGrowthEnergy(GrowthEnergy):
     law = "quadratic"
 
     def __init__(self, kappa_g: float | list[tuple[float, float]], kappa_hat: float = 0.0):
-        self.kappa_g = kappa_g if isinstance(kappa_g, Schedule) else Schedule(kappa_g)
+        try:
+            self.kappa_g = kappa_g if isinstance(kappa_g, Schedule) else Schedule(
+                kappa_g, "kappa_g", value_rule={"ge": 0, "unit": "kPa"})
+        except InvalidInputError as err:
+            raise InvalidInputError(str(err), key="kappa_g") from None
         if any(v < 0 for v in self.kappa_g.values):
-            raise InvalidInputError(f"kappa_g must be non-negative; got {self.kappa_g.values}", key="kappa_g")
-        if not np.isfinite(kappa_hat) or kappa_hat < 0:
-            raise InvalidInputError(f"kappa_hat must be finite and non-negative; got {kappa_hat!r}", key="kappa_hat")
-        self.kappa_hat = float(kappa_hat)
+            raise InvalidInputError(f"kappa_g must be >= 0 kPa; got {self.kappa_g.values}", key="kappa_g")
+        self.kappa_hat = check_number(kappa_hat, "kappa_hat", ge=0, unit="kPa mm^2",
+                                      hint="use kappa_hat = 0 to switch the gradient term off")
 
     def _k(self):
         return self.kappa_g.steps[0][1]

@@ -3,9 +3,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import check_bool, check_number
 
-from .elastic import ElasticEnergy, zeros_gradient, zeros_hessian
+from .elastic import ElasticEnergy, check_fiber_angles, zeros_gradient, zeros_hessian
 
 
 class HGO(ElasticEnergy):
@@ -21,16 +21,11 @@ class HGO(ElasticEnergy):
 
     def __init__(self, mu: float, k1: float, k2: float, fiber_angles: tuple[float, float] = (29.0, -29.0),
                  tension_only: bool = False):
-        for name, value, ok in (("mu", mu, mu > 0), ("k1", k1, k1 >= 0), ("k2", k2, k2 >= 0)):
-            if not np.isfinite(value) or not ok:
-                rule = "positive" if name == "mu" else "non-negative"
-                raise InvalidInputError(f"{name} must be finite and {rule}; got {value!r}", key=name)
-        angles = tuple(float(a) for a in fiber_angles)
-        if len(angles) != 2 or not all(-90.0 <= a <= 90.0 for a in angles):
-            raise InvalidInputError(f"fiber_angles must be two angles in [-90, 90] degrees; got {fiber_angles!r}",
-                                    key="fiber_angles")
-        self.mu, self.k1, self.k2 = float(mu), float(k1), float(k2)
-        self.tension_only = bool(tension_only)
+        self.mu = check_number(mu, "mu", gt=0, unit="kPa", hint="the matrix needs a positive shear modulus")
+        self.k1 = check_number(k1, "k1", ge=0, unit="kPa", hint="use k1 = 0 for no fibres")
+        self.k2 = check_number(k2, "k2", ge=0, hint="use k2 = 0 for the quadratic fibre limit")
+        angles = check_fiber_angles(fiber_angles)
+        self.tension_only = check_bool(tension_only, "tension_only")
         # isotropic when k1 = 0: the fibre invariants need not be computed at all
         self.fiber_angles = angles if self.k1 > 0 else None
         self._angles = angles

@@ -5,9 +5,9 @@ from typing import Callable
 
 import numpy as np
 
-from ..errors import InvalidInputError
+from ..errors import InvalidInputError, InvalidTypeError, short_repr
 
-from .elastic import N_INVARIANTS, ElasticEnergy
+from .elastic import N_INVARIANTS, ElasticEnergy, check_fiber_angles
 
 #: complex-step size: the derivative is exact to rounding for any h this small
 COMPLEX_STEP = 1e-30
@@ -54,12 +54,15 @@ class Monoclinic(ElasticEnergy):
     def __init__(self, energy: Callable, fiber_angles=(0.0, 0.0), gradient: Callable | None = None,
                  hessian: Callable | None = None, name: str = "monoclinic"):
         if not callable(energy):
-            raise TypeError("Monoclinic needs a callable energy(I)")
-        angles = tuple(float(a) for a in fiber_angles)
-        if len(angles) != 2 or not all(-90.0 <= a <= 90.0 for a in angles):
-            raise InvalidInputError(f"fiber_angles must be two angles in [-90, 90] degrees; got {fiber_angles!r}",
-                                    key="fiber_angles")
-        self.fiber_angles = angles
+            raise InvalidTypeError(f"Monoclinic needs a callable energy(I), e.g. lambda I: 1.5 * (I.I1 - 3); "
+                                   f"got {short_repr(energy)}", key="energy")
+        for key, f in (("gradient", gradient), ("hessian", hessian)):
+            if f is not None and not callable(f):
+                raise InvalidTypeError(f"Monoclinic {key} must be a callable or None; got {short_repr(f)}",
+                                       key=key)
+        if not isinstance(name, str):
+            raise InvalidInputError(f"Monoclinic name must be a string; got {short_repr(name)}", key="name")
+        self.fiber_angles = check_fiber_angles(fiber_angles)
         self.name = name
         self._energy, self._gradient, self._hessian = energy, gradient, hessian
 

@@ -1,9 +1,7 @@
 """Neo-Hookean matrix, ``W = mu/2 (I1 - 3)``."""
 from __future__ import annotations
 
-import numpy as np
-
-from ..errors import InvalidInputError
+from ..errors import check_number
 
 from .elastic import ElasticEnergy, zeros_gradient, zeros_hessian
 
@@ -17,9 +15,7 @@ class NeoHookean(ElasticEnergy):
     law = "neo-hookean"
 
     def __init__(self, mu: float):
-        if not np.isfinite(mu) or mu <= 0:
-            raise InvalidInputError(f"mu must be a finite positive shear modulus (kPa); got {mu!r}", key="mu")
-        self.mu = float(mu)
+        self.mu = check_number(mu, "mu", gt=0, unit="kPa", hint="mu is the shear modulus, e.g. 3.0")
 
     def energy(self, I):
         return 0.5 * self.mu * (I[0] - 3.0)
