@@ -37,7 +37,7 @@ class CylindricalInvariants:
     circumferential direction, ``N_j = cos(gamma_j) e_t + sin(gamma_j) e_z``.
     """
 
-    def __init__(self, fiber_angles=None):
+    def __init__(self, fiber_angles=None, used=None):
         g1, g2 = np.radians(fiber_angles if fiber_angles is not None else (0.0, 0.0))
         c1, s1, c2, s2 = np.cos(g1), np.sin(g1), np.cos(g2), np.sin(g2)
         cg = np.cos(g1 - g2)   # signed N1 . N2 (MODEL.md §4)
@@ -60,8 +60,15 @@ class CylindricalInvariants:
         B[7, 9] = 0.5 * cg * (c1 * s2 + s1 * c2)
         self.coefficients = A
         self.shear_coefficients = B
-        self._A1 = A[:, :, None] * (2 * MONOMIALS)[None]                                # (9,10,3)
-        self._A2 = A[:, :, None, None] * (4 * MONOMIALS[:, :, None] * MONOMIALS[:, None, :])[None]
+        # only the invariants a law uses (rows ``used``) and the monomials they need are evaluated
+        self.used = np.arange(9) if used is None else np.array(sorted(used), dtype=int)
+        self._cols = np.flatnonzero(np.any(A[self.used] != 0, axis=0))
+        Au = A[np.ix_(self.used, self._cols)]
+        Mu = MONOMIALS[self._cols]
+        self._Au = Au
+        self._Mu = Mu
+        self._A1 = Au[:, :, None] * (2 * Mu)[None]                                      # (k,m,3)
+        self._A2 = Au[:, :, None, None] * (4 * Mu[:, :, None] * Mu[:, None, :])[None]
 
     @staticmethod
     def monomials(e):
@@ -72,9 +79,14 @@ class CylindricalInvariants:
         return self.coefficients @ self.monomials(e)
 
     def evaluate(self, e, second: bool = True):
-        """``I (9,n)``, ``dI/de (9,3,n)`` and, if asked, ``d2I/de2 (9,3,3,n)``."""
-        m = self.monomials(e)
-        I = self.coefficients @ m
+        """``I (9,n)``, ``dI/de (k,3,n)`` and, if asked, ``d2I/de2 (k,3,3,n)`` for the ``k`` used rows.
+
+        Rows of ``I`` outside ``used`` are NaN, so a law that reads an invariant it did not
+        declare fails loudly instead of silently.
+        """
+        m = np.exp(2.0 * (self._Mu @ e))
+        I = np.full((9, e.shape[1]), np.nan)
+        I[self.used] = self._Au @ m
         G = np.einsum("ika,kn->ian", self._A1, m)
         H = np.einsum("ikab,kn->iabn", self._A2, m) if second else None
         return I, G, H

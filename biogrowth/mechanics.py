@@ -101,7 +101,10 @@ class Model:
         self.omega2 = np.concatenate([layer.omega2(R[s]) for layer, s in zip(artery, self.grid.slices)])
         self.E = np.exp(self.omega1 + self.omega2)
         self.flux_factor = R * np.exp(self.omega2 - self.omega1)     # R e^{omega2 - omega1}
-        self.kinematics = [CylindricalInvariants(layer.elastic.fiber_angles) for layer in artery]
+        self.kinematics = [CylindricalInvariants(
+            layer.elastic.fiber_angles,
+            None if layer.growth_energy.depends_on_invariants else layer.elastic.invariants_used)
+            for layer in artery]
         # degrees of freedom of g: interface nodes share one when both sides have kappa_hat > 0
         dof, next_dof = np.empty(self.grid.size, dtype=int), 0
         for k, (layer, s) in enumerate(zip(artery, self.grid.slices)):
@@ -127,21 +130,23 @@ class Model:
         for layer, kin, gl, s in zip(self.artery, self.kinematics, growth, self.grid.slices):
             I, G, H = kin.evaluate(e[:, s], second)
             gs = g[s]
+            used = kin.used                              # the solver contracts over these rows only
             We, Wi, Wij = layer.elastic.derivatives(I, second)
             W[s] = We + gl.energy(gs, I)
             if gl.depends_on_invariants:
                 Wi = Wi + gl.dI(gs, I)
             Wi_all[:, s] = Wi
-            sig[:, s] = principal_stress(Wi, G)
-            M_el[s] = -np.einsum("in,in->n", Wi, dI_dg_fixed_F(G, gs))
+            Wu = Wi[used]
+            sig[:, s] = principal_stress(Wu, G)
+            M_el[s] = -np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs))
             psi_g[s] = gl.dg(gs, I)
             if second:
                 if gl.depends_on_invariants:
                     Wij = Wij + gl.dIdI(gs, I)
-                    dg_sig = principal_stress(gl.dgdI(gs, I), G)          # d sigma_bar / dg at fixed e
+                    dg_sig = principal_stress(gl.dgdI(gs, I)[used], G)   # d sigma_bar / dg at fixed e
                     tau_g[:, s] = dg_sig[1:] - dg_sig[0]                   # d tau / dg
                     psi_ge[:, s] = dg_sig[1:] - dg_sig[0]                  # reduced d(dpsi/dg)/de
-                S[:, :, s] = stress_hessian(Wi, Wij, G, H)
+                S[:, :, s] = stress_hessian(Wu, Wij[np.ix_(used, used)], G, H)
                 psi_gg[s] = gl.dgdg(gs, I)
         loc = Local(W=W, sig=sig, M_el=M_el, psi_g=psi_g, Wi=Wi_all)
         loc.tau = sig[1:] - sig[0]

@@ -63,6 +63,12 @@ class ElasticEnergy(ABC):
         """The constructor arguments, as a scene file writes them."""
 
     @property
+    def invariants_used(self) -> tuple[int, ...]:
+        """Rows ``k`` (invariant ``I_{k+1}``) the energy depends on; derivatives elsewhere are zero
+        and the solver skips them. Override to declare fewer (the contract test checks it)."""
+        return tuple(range(N_INVARIANTS))
+
+    @property
     def uses_fibers(self) -> bool:
         """True when the law depends on I4..I9 (so the fibre invariants must be computed)."""
         return self.fiber_angles is not None
@@ -95,6 +101,10 @@ class ElasticSum(ElasticEnergy):
             raise InvalidInputError("an elastic sum needs at least one term", key="terms")
         self.terms = tuple(flat)
         self.fiber_angles = angles.pop() if angles else None
+
+    @property
+    def invariants_used(self):
+        return tuple(sorted(set().union(*(t.invariants_used for t in self.terms))))
 
     def energy(self, I):
         return sum(t.energy(I) for t in self.terms)

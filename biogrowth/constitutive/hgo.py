@@ -30,6 +30,10 @@ class HGO(ElasticEnergy):
         self.fiber_angles = angles if self.k1 > 0 else None
         self._angles = angles
 
+    @property
+    def invariants_used(self):
+        return (0, 3, 5) if self.k1 > 0 else (0,)
+
     def _fibre(self, I4):
         """Energy, first and second derivative of one family as functions of I4 (or I6)."""
         x = I4 - 1.0

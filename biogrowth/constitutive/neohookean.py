@@ -17,6 +17,8 @@ class NeoHookean(ElasticEnergy):
     def __init__(self, mu: float):
         self.mu = check_number(mu, "mu", gt=0, unit="kPa", hint="mu is the shear modulus, e.g. 3.0")
 
+    invariants_used = (0,)
+
     def energy(self, I):
         return 0.5 * self.mu * (I[0] - 3.0)
 

@@ -378,6 +378,16 @@ class ElasticEnergyContract(LawContract):
         check_shapes(law, kinematics_for(law).invariants(data.draw(incompressible_log_stretches())))
 
     @contract()
+    def contract_unused_invariants_have_zero_derivatives(self, data):
+        """The solver contracts only over ``invariants_used``: the rest must be exactly zero."""
+        law = self.make_law(data)
+        I = kinematics_for(law).invariants(data.draw(incompressible_log_stretches()))
+        unused = [k for k in range(N_INVARIANTS) if k not in law.invariants_used]
+        assert np.all(law.gradient(I)[unused] == 0.0)
+        H = law.hessian(I)
+        assert np.all(H[unused] == 0.0) and np.all(H[:, unused] == 0.0)
+
+    @contract()
     def contract_zero_at_identity(self, data):
         if not self.zero_at_identity:
             return
