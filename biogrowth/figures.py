@@ -135,26 +135,45 @@ def fig7(run, plt):
     return fig
 
 
+def scenes_of(figure: str) -> list[str]:
+    """The built-in scenes behind one figure."""
+    return {"fig1": list(SINGLE.values()), "fig1-literal": list(LITERAL.values()),
+            "fig2": list(SINGLE.values()), "fig3": list(SINGLE.values()),
+            "fig4": sorted({n for cases in FIG4.values() for n in cases.values()}),
+            "fig5": ["fig5-kappa-step"], "fig6": ["fig6-two-layers"], "fig7": list(FIG7.values())}[figure]
+
+
+def _history(name):
+    from .scene import execute
+    return execute(name)[1]
+
+
 FIGURES = {"fig1": fig1, "fig1-literal": fig1_literal, "fig2": fig2, "fig3": fig3, "fig4": fig4,
            "fig5": fig5, "fig6": fig6, "fig7": fig7}
 
 
-def make_figures(out, names=None, progress=print) -> list[Path]:
-    """Run the scenes behind each figure (each once) and write ``out/<figure>.png``."""
+def make_figures(out, names=None, progress=print, workers=None) -> list[Path]:
+    """Run the scenes behind the figures (each once, on ``workers`` processes; default: all
+    cores) and write ``out/<figure>.png``."""
+    import os
+    from concurrent.futures import ProcessPoolExecutor
+
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from .scene import execute
-
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    cache = {}
+    needed = sorted({s for key in (names or FIGURES) for s in scenes_of(key)})
+    workers = workers or os.cpu_count() or 1
+    progress(f"  running {len(needed)} scenes on {workers} process(es)")
+    if workers > 1:
+        with ProcessPoolExecutor(max_workers=workers) as pool:
+            cache = dict(zip(needed, pool.map(_history, needed)))
+    else:
+        cache = {name: _history(name) for name in needed}
 
     def run(name):
-        if name not in cache:
-            progress(f"  running {name}")
-            cache[name] = execute(name)[1]
         return cache[name]
 
     written = []
