@@ -33,6 +33,11 @@ def register_law(kind: str, name: str, cls: type) -> type:
         raise InvalidInputError(f"kind must be one of {sorted(BASES)}; got {kind!r}")
     if not (isinstance(cls, type) and issubclass(cls, BASES[kind])):
         raise InvalidInputError(f"a {kind} law must subclass {BASES[kind].__name__}; got {cls!r}")
+    if not cls.law:
+        cls.law = name                 # the name written back by law_to_scene
+    elif cls.law != name:
+        raise InvalidInputError(f"{cls.__name__} declares law = {cls.law!r} but is registered as {name!r}: "
+                                f"use the same name, so that scenes written from it load again")
     _LAWS[kind][name] = cls
     _MODELS.pop((kind, name), None)
     return cls
@@ -123,7 +128,17 @@ def build_law(kind: str, spec: dict, where: str):
 
 
 def law_to_scene(law) -> dict:
-    """The scene mapping of a law object (inverse of :func:`build_law`)."""
+    """The scene mapping of a law object (inverse of :func:`build_law`).
+
+    Only registered laws have a file form; a sum of laws or a ``Monoclinic`` built from a Python
+    function is refused with what to do instead.
+    """
+    kind = next((k for k, base in BASES.items() if isinstance(law, base)), None)
+    if kind is None or _LAWS[kind].get(law.law) is not type(law):
+        raise InvalidInputError(
+            f"{type(law).__name__} has no scene-file form: only registered laws can be written to a "
+            f"scene (register a subclass with biogrowth.register_law(kind, name, cls); a sum of laws "
+            f"or a Monoclinic law built from a Python function exists in Python only)")
     return {"law": law.law, **law.parameters()}
 
 

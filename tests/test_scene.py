@@ -170,3 +170,30 @@ def test_a_users_law_joins_the_registry():
     summary = bg.run_scene(scene)
     assert summary["outputs"][-1]["g_inner"] > 1.0
     assert load_scene(scene).to_dict()["layers"][0]["elastic"] == {"law": "mooney-rivlin-test", "c1": 1.0, "c2": 0.2}
+
+
+def test_laws_without_a_file_form_are_refused_when_written():
+    base = bg.Layer(0.71, 0.97, bg.NeoHookean(3.0) + bg.HGO(0.0 + 1e-3, 2.36, 0.84), bg.QuadraticGrowthEnergy(1.0),
+                    bg.QuadraticDissipation(30.0), name="media")
+    mono = bg.Layer(0.71, 0.97, bg.Monoclinic(lambda I: 1.5 * (I.I1 - 3)), bg.QuadraticGrowthEnergy(1.0),
+                    bg.QuadraticDissipation(30.0), name="media")
+    protocol = bg.Protocol([[0, 0], [5, 0.5]])
+    for layer in (base, mono):
+        with pytest.raises(bg.InvalidInputError, match="no scene-file form"):
+            bg.scene.scene_dict("x", bg.Artery([layer]), protocol, 5, 5, end_time=6)
+
+
+def test_a_registered_name_must_match_the_class_law():
+    from biogrowth.registry import register_law
+
+    class Named(bg.NeoHookean):
+        law = "named-a"
+
+    with pytest.raises(bg.InvalidInputError, match="registered as 'named-b'"):
+        register_law("elastic", "named-b", Named)
+
+    class Unnamed(bg.NeoHookean):
+        law = ""
+
+    register_law("elastic", "unnamed-test", Unnamed)
+    assert Unnamed.law == "unnamed-test"
