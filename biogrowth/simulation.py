@@ -41,7 +41,7 @@ class Simulation:
 
     def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
                  onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "BDF",
-                 output_times=(), pre_onset_samples: int = 4, end_time: float | None = None,
+                 output_times=(), pre_onset_samples: int = 10, end_time: float | None = None,
                  max_steps: int = 200_000):
         t_h = check_number(homeostatic_time, "homeostatic_time", ge=0)
         t_on = check_number(onset_time, "onset_time", ge=0)
@@ -242,8 +242,28 @@ class Simulation:
 
     def iterate(self, t_end):
         """Yield every accepted state up to ``t_end``."""
+        if self.t == 0.0:
+            self.check_reachable(t_end)
         while self.t < t_end:
             yield self.step(t_end)
+
+    def check_reachable(self, t_end):
+        """Before any time is spent: the highest pressure before onset must admit an equilibrium.
+
+        Solves the ungrown tube at that pressure (under stretch control, where the axial
+        condition is known in advance); beyond the limit point this raises
+        :class:`NoEquilibriumError` naming the requested and the largest reachable pressure.
+        """
+        if self.protocol.mode != "stretch":
+            return
+        horizon = min(float(t_end), self.onset_time)
+        fc = self.protocol.force_control_from
+        if fc is not None:                       # after it the held force is not known yet
+            horizon = min(horizon, fc)
+        times = [t for t in self.protocol.pressure.breakpoints if 0.0 <= t <= horizon] + [horizon]
+        t_peak = max(times, key=self.protocol.pressure)
+        load = self.protocol.load(t_peak, t_peak)
+        self.model.solve(self.u[self.model.dof], load, self._laws(t_peak), self.guess, "none", time=t_peak)
 
     def run(self, t_end) -> History:
         """Run to ``t_end`` and return the :class:`History`."""

@@ -162,10 +162,11 @@ def test_limit_point_exits_3_names_both_pressures_and_saves_the_history(tmp_path
     line = one_line(proc.stderr)
     assert line.startswith("biogrowth: error: no equilibrium at t = 5: the internal pressure 1.2 kPa exceeds "
                            "the largest reachable pressure 0.936")
-    assert "history-partial.npz" in line and "up to t = 3.75" in line
+    # the limit point is found before any time is spent (Simulation.check_reachable)
+    assert "history-partial.npz" in line and "up to t = 0 (1 states)" in line
     assert assert_complete(out) == set(cli.PARTIAL)          # the earlier run's outputs are gone
     h = bg.History.load(out / "history-partial.npz")
-    assert h.t[-1] == 3.75 and "1.2 kPa" in h.meta["failed"]["error"] and h.meta["failed"]["time"] == 5.0
+    assert h.t[-1] == 0.0 and "1.2 kPa" in h.meta["failed"]["error"] and h.meta["failed"]["time"] == 5.0
 
 
 def test_solver_failure_exits_3_and_saves_the_history(tmp_path):
