@@ -1,0 +1,92 @@
+"""A growth energy whose modulus depends on the deformation (MODEL.md §6: "kappa_g may depend on
+the invariants"): a user's law through the same contract, with nothing changed in the solver."""
+import numpy as np
+from hypothesis import strategies as st
+
+from biogrowth.artery import Artery, Layer
+from biogrowth.constitutive import HGO, GrowthEnergy, QuadraticDissipation
+from biogrowth.evolution import GrowthSystem
+from biogrowth.mechanics import Model
+from biogrowth.protocol import Load
+
+from constitutive.contract import GrowthEnergyContract
+from test_growth import T_ON, assert_balance, paper_protocol, simulate
+
+
+class StiffeningGrowthEnergy(GrowthEnergy):
+    """``psi = kappa_0/2 (1 + a (I1 - 3)) (g - 1)^2``: growth costs more in a stretched wall."""
+
+    law = "stiffening-growth-test"
+    depends_on_invariants = True
+
+    def __init__(self, kappa_0: float, a: float, kappa_hat: float = 0.0):
+        self.kappa_0, self.a, self.kappa_hat = float(kappa_0), float(a), float(kappa_hat)
+
+    def _k(self, I):
+        return self.kappa_0 * (1.0 + self.a * (I[0] - 3.0))
+
+    def energy(self, g, I):
+        return 0.5 * self._k(I) * (g - 1.0) ** 2
+
+    def dg(self, g, I):
+        return self._k(I) * (g - 1.0)
+
+    def dgdg(self, g, I):
+        return self._k(I) * np.ones_like(g)
+
+    def dI(self, g, I):
+        out = np.zeros((9,) + np.shape(g))
+        out[0] = 0.5 * self.kappa_0 * self.a * (g - 1.0) ** 2
+        return out
+
+    def dIdI(self, g, I):
+        return np.zeros((9, 9) + np.shape(g))
+
+    def dgdI(self, g, I):
+        out = np.zeros((9,) + np.shape(g))
+        out[0] = self.kappa_0 * self.a * (g - 1.0)
+        return out
+
+    def parameters(self):
+        return {"kappa_0": self.kappa_0, "a": self.a, "kappa_hat": self.kappa_hat}
+
+
+class TestStiffeningGrowthEnergy(GrowthEnergyContract):
+    """The user's law passes the same contract as the built-in ones."""
+
+    law_class = StiffeningGrowthEnergy
+
+    def make_law(self, data):
+        return StiffeningGrowthEnergy(data.draw(st.floats(0.0, 100.0), label="kappa_0"),
+                                      data.draw(st.floats(0.0, 2.0), label="a"))
+
+
+def layer(kappa_hat=0.0):
+    return Layer(0.71, 0.97, HGO(3.0, 2.36, 0.84, (29.0, -29.0)),
+                 StiffeningGrowthEnergy(2.0, 0.5, kappa_hat), QuadraticDissipation(30.0), name="media")
+
+
+def test_exact_jacobian_with_an_invariant_dependent_growth_energy():
+    for kappa_hat in (0.0, 0.02):
+        m = Model(Artery([layer(kappa_hat)]), 10)
+        growth = [m.artery.layers[0].growth_energy]
+        system = GrowthSystem(m, growth, lambda t: Load(6.7, 0.1, "force", 5.0, 0.0),
+                              np.full(m.grid.size, 1.0), (0.71 ** 2, 1.0))
+        u = 1.0 + 0.05 * np.sin(np.arange(m.n_dof))
+        J = system.rates(u, 1.0, jac=True).jac
+        fd = np.empty_like(J)
+        for k in range(m.n_dof):
+            h = 1e-6
+            up, um = u.copy(), u.copy()
+            up[k] += h
+            um[k] -= h
+            fd[:, k] = (system.rates(up, 1.0).udot - system.rates(um, 1.0).udot) / (2 * h)
+        # central differences with h = 1e-6: truncation ~1e-12 |f'''|, rounding ~1e-16/1e-6
+        assert np.max(np.abs(J - fd)) <= 1e-6 * np.max(np.abs(J)), np.max(np.abs(J - fd))
+
+
+def test_energy_balance_with_an_invariant_dependent_growth_energy():
+    """The growth energy now enters the stress: the balance of MODEL.md §7 must still close."""
+    sim, h = simulate(Artery([layer()]), paper_protocol(), T_ON + 0.05)
+    assert np.all(h["g"][-1] > 1.0)
+    assert_balance(h)
