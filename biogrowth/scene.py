@@ -76,13 +76,17 @@ Series = Annotated[Union[Annotated[Num, Tag("number")],
 _TAGS = {"number", "pairs", "field"}
 
 
+def _check_increasing(times, what):
+    """``times`` must increase strictly; the message names the offending entry."""
+    for k in range(1, len(times)):
+        if times[k] <= times[k - 1]:
+            raise ValueError(f"{what} must increase strictly; [{k}] = {times[k]:g} follows "
+                             f"{times[k - 1]:g} (sort them, drop duplicates)")
+
+
 def _check_series(v, key):
     if isinstance(v, list):
-        times = [t for t, _ in v]
-        for k in range(1, len(times)):
-            if times[k] <= times[k - 1]:
-                raise ValueError(f"{key} times must increase strictly; [{k}] time {times[k]:g} follows "
-                                 f"{times[k - 1]:g} (sort the pairs, drop duplicates)")
+        _check_increasing([t for t, _ in v], f"{key} times")
     return v
 
 
@@ -197,10 +201,7 @@ class RunModel(_Strict):
     @field_validator("output_times")
     @classmethod
     def _output_times(cls, v):
-        for k in range(1, len(v)):
-            if v[k] <= v[k - 1]:
-                raise ValueError(f"output_times must increase strictly; [{k}] = {v[k]:g} follows "
-                                 f"{v[k - 1]:g} (sort them, drop duplicates)")
+        _check_increasing(v, "output_times")
         return v
 
 
