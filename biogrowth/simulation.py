@@ -212,7 +212,7 @@ class Simulation:
         if solver.status == "failed":
             self._solver = None
             raise SolverError(f"time integration failed at t = {solver.t:g}: {message}; the history up "
-                              f"to there is kept (try a smaller rtol or method='Radau')",
+                              f"to there is kept (try a smaller rtol or an implicit method: 'BDF', 'Radau')",
                               time=solver.t, history=self.history)
         self.t = float(solver.t)
         self.u = solver.y[:n].copy()
