@@ -93,7 +93,7 @@ def _save_partial(out: Path, history, err) -> str:
         _atomic_write(out / PARTIAL[1], history.to_csv)
     except Exception as save_err:                  # never hide the run's own error behind this one
         return f"; the history so far could not be saved ({type(save_err).__name__}: {one_line(save_err)})"
-    return (f"; the history up to t = {float(history.t[-1]):g} ({len(history)} states) is saved in "
+    return (f"; the history up to t = {float(history.t[-1]):g} ({len(history)} state{'s' if len(history) != 1 else ''}) is saved in "
             f"{out / PARTIAL[0]} and {PARTIAL[1]}")
 
 

@@ -70,6 +70,22 @@ _STRICT = {float: typing.Annotated[float, BeforeValidator(_number)],
            bool: StrictBool, str: StrictStr}
 
 
+def first_error(err) -> tuple[dict, str]:
+    """The pydantic error to report, and a near-name hint.
+
+    A misspelt required key gives two errors, "Field required" for the right name and "Extra
+    inputs" for the typo; the typo is the one to name (with the right name as the hint).
+    """
+    errors = err.errors()
+    first = errors[0]
+    if first["type"] == "missing":
+        parent, name = tuple(first["loc"][:-1]), str(first["loc"][-1])
+        for e in errors:
+            if e["type"] == "extra_forbidden" and tuple(e["loc"][:-1]) == parent and suggest(e["loc"][-1], [name]):
+                return e, f"; did you mean {name!r}? ({name!r} is required)"
+    return first, ""
+
+
 def parameter_model(kind: str, name: str):
     """The pydantic model of a law's scene parameters, built from its constructor signature."""
     key = (kind, name)
@@ -105,9 +121,10 @@ def build_law(kind: str, spec: dict, where: str):
     try:
         params = model.model_validate(spec)
     except ValidationError as err:
-        first = err.errors()[0]
+        first, hint = first_error(err)
         key = key_path(first["loc"])
-        hint = suggest(first["loc"][-1], model.model_fields) if first["type"] == "extra_forbidden" else ""
+        if not hint and first["type"] == "extra_forbidden":
+            hint = suggest(first["loc"][-1], model.model_fields)
         cause = (first.get("ctx") or {}).get("error")
         if isinstance(cause, InvalidInputError):      # "value must be ..." from a strict number
             text = str(cause).replace("value ", "", 1)

@@ -23,7 +23,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Fie
 from .artery import MAX_LAYERS, Artery, Layer, check_name
 from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
                      one_line, short_repr)
-from .registry import build_law, law_to_scene, suggest
+from .registry import build_law, first_error, law_to_scene, suggest
 from .protocol import Protocol
 from .simulation import METHODS, Simulation
 
@@ -413,7 +413,7 @@ def _read(source) -> dict:
 
 def _message(err: ValidationError, prefix=()) -> str:
     """One line naming the key path, the value and the rule of the first pydantic error."""
-    first = err.errors()[0]
+    first, hint = first_error(err)
     loc = tuple(prefix) + tuple(p for p in first["loc"] if p not in _TAGS and not (
         isinstance(p, str) and ("[" in p or p.startswith("function-"))))
     key = key_path(loc) or "(scene)"
@@ -423,7 +423,8 @@ def _message(err: ValidationError, prefix=()) -> str:
         if loc and isinstance(loc[-1], str) and text.startswith(loc[-1] + " "):    # "pressure times must ..."
             return f"invalid scene: {key_path(loc[:-1])}.{text}" if loc[:-1] else f"invalid scene: {text}"
         return f"invalid scene: {key}: {text}"
-    hint = suggest(loc[-1], _KEYS) if first["type"] == "extra_forbidden" and loc else ""
+    if not hint and first["type"] == "extra_forbidden" and loc:
+        hint = suggest(loc[-1], _KEYS)
     got = "" if first["type"] in ("missing", "extra_forbidden") else f"; got {short_repr(first.get('input'))}"
     return f"invalid scene: {key}: {one_line(first['msg'])}{got}{hint}"
 

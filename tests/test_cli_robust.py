@@ -163,7 +163,7 @@ def test_limit_point_exits_3_names_both_pressures_and_saves_the_history(tmp_path
     assert line.startswith("biogrowth: error: no equilibrium at t = 5: the internal pressure 1.2 kPa exceeds "
                            "the largest reachable pressure 0.936")
     # the limit point is found before any time is spent (Simulation.check_reachable)
-    assert "history-partial.npz" in line and "up to t = 0 (1 states)" in line
+    assert "history-partial.npz" in line and "up to t = 0 (1 state)" in line
     assert assert_complete(out) == set(cli.PARTIAL)          # the earlier run's outputs are gone
     h = bg.History.load(out / "history-partial.npz")
     assert h.t[-1] == 0.0 and "1.2 kPa" in h.meta["failed"]["error"] and h.meta["failed"]["time"] == 5.0

@@ -197,3 +197,21 @@ def test_a_registered_name_must_match_the_class_law():
 
     register_law("elastic", "unnamed-test", Unnamed)
     assert Unnamed.law == "unnamed-test"
+
+
+@pytest.mark.parametrize("section, right, wrong", [
+    ("run", "end_time", "end_tme"),
+    ("growth", "homeostatic_time", "homeostatic_tme"),
+])
+def test_a_misspelt_required_key_is_named_with_the_right_name(section, right, wrong):
+    scene = copy.deepcopy(SMALL)
+    scene[section][wrong] = scene[section].pop(right)
+    with pytest.raises(bg.InvalidInputError, match=rf"{section}\.{wrong}: .*did you mean '{right}'"):
+        load_scene(scene)
+
+
+def test_a_misspelt_required_law_parameter_is_named_with_the_right_name():
+    scene = copy.deepcopy(SMALL)
+    scene["layers"][0]["growth_energy"]["kappa_gg"] = scene["layers"][0]["growth_energy"].pop("kappa_g")
+    with pytest.raises(bg.InvalidInputError, match=r"kappa_gg.*did you mean 'kappa_g'"):
+        load_scene(scene)
