@@ -68,6 +68,7 @@ class Fields:
     dvdR: np.ndarray
     local: Local
     P: float                 # computed internal pressure
+    P_scale: float           # Int |f| dR, the natural scale of P (for Newton's convergence test)
     N: float                 # wall axial force
     sigma_rr: np.ndarray     # radial stress (exact boundary tractions)
     p: np.ndarray            # Lagrange multiplier field, sigma_bar_rr - sigma_rr
@@ -188,7 +189,8 @@ class Model:
         u = tau_z - 0.5 * tau_t
         Nw = TWO_PI / lam * float(w @ (u * dvdR))
         N = Nw + np.pi * s * P
-        out = Fields(g=g, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, N=N, sigma_rr=sigma_rr, p=p, M=M,
+        out = Fields(g=g, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, P_scale=float(w @ np.abs(f)),
+                     N=N, sigma_rr=sigma_rr, p=p, M=M,
                      force=M - loc.psi_g)
         if not second:
             return out
@@ -239,7 +241,7 @@ class Model:
     # ------------------------------------------------------------------ equilibrium
     def residual(self, fl: Fields, load: Load):
         """Equilibrium residual ``h``, its Jacobian in the unknowns, and the natural scales."""
-        pscale = abs(load.p_i) + float(self.grid.w @ np.abs(fl.local.tau[0] * fl.dvdR / (fl.lam * fl.r ** 2)))
+        pscale = abs(load.p_i) + fl.P_scale
         h1 = fl.P - load.p_i
         if load.mode == "stretch":
             return np.array([h1]), np.array([[fl.P_y[0]]]), np.array([pscale])

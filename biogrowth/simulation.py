@@ -22,8 +22,9 @@ from .mechanics import TWO_PI, Model
 from .protocol import Protocol
 
 #: time integrators by name: scipy's OdeSolver classes (implicit ones get the exact Jacobian).
-#: BDF is the default: stiffly stable, and on the paper scenes it delivers 0.1-0.3 x rtol in g
-#: over the whole history at about half the cost of Radau (docs/performance.md)
+#: BDF is the default: stiffly stable, and on the scene media-hgo-kg0.001 it delivers 0.1-0.3 x rtol in g
+#: over the whole history (Radau over-delivers, 0.01-0.04 x rtol, at 1.6-2.5x the cost); measured
+#: in docs/performance.md
 METHODS = {"Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23, "DOP853": DOP853}
 IMPLICIT = {"Radau", "BDF", "LSODA"}
 
@@ -107,25 +108,26 @@ class Simulation:
         return lambda t: self.protocol.load(t, t_mid, self.N_frozen)
 
     # ------------------------------------------------------------------ recording
-    def _state(self, fl, load, gdot, energy, e_grad=None):
+    def _state(self, t, fl, load, gdot, energy, book):
+        """The :class:`State` at ``t`` from its fields; ``book`` are the bookkeeping integrals."""
         m = self.model
         loc = fl.local
         r = fl.r
         values = {
-            "t": self.t, "p_i": load.p_i, "r_i": float(r[0]), "r_o": float(r[-1]), "lam": fl.lam,
+            "t": t, "p_i": load.p_i, "r_i": float(r[0]), "r_o": float(r[-1]), "lam": fl.lam,
             "N": fl.N, "thickness": float(r[-1] - r[0]), "energy": energy,
             "g": fl.g.copy(), "gdot": gdot.copy(), "r": r.copy(), "sigma_rr": fl.sigma_rr.copy(),
             "sigma_tt": fl.sigma_rr + loc.tau[0], "sigma_zz": fl.sigma_rr + loc.tau[1],
             "sigma_tz": m.shear(fl), "p": fl.p.copy(), "M": fl.M.copy(),
         }
-        for name, value in zip(BOOK_NAMES, self.q):
+        for name, value in zip(BOOK_NAMES, book):
             values[name] = float(value)
         thick = {layer.name: float(r[s.stop - 1] - r[s.start]) for layer, s in zip(self.artery, m.grid.slices)}
         bad = [] if np.isfinite(sum(float(np.sum(v)) for v in values.values())) else [
             key for key, v in values.items() if not np.all(np.isfinite(v))]
         if bad:
-            raise SolverError(f"non-finite {', '.join(bad)} at t = {self.t:g}; the history up to the last "
-                              f"good state is kept", time=self.t, history=self.history)
+            raise SolverError(f"non-finite {', '.join(bad)} at t = {t:g}; the history up to the last "
+                              f"good state is kept", time=t, history=self.history)
         return State(values, thick)
 
     def _record_equilibrium(self, t, t_mid):
@@ -140,7 +142,7 @@ class Simulation:
             self._E0 = energy
         self.t = t
         self.q[0] = energy - self._E0      # elastic loading: the external work is the energy stored
-        state = self._state(fl, load, np.zeros(m.grid.size), energy)
+        state = self._state(t, fl, load, np.zeros(m.grid.size), energy, self.q)
         self.history.append(state, self._segment)
         self._on_event(t, fl)
         return state
@@ -219,7 +221,7 @@ class Simulation:
         self.q = solver.y[n:].copy()
         rates = self._system.rates(self.u, self.t)
         self.guess = (rates.fields.s, rates.fields.lam)
-        state = self._state(rates.fields, self._system.load_at(self.t), rates.gdot, rates.energy)
+        state = self._state(self.t, rates.fields, self._system.load_at(self.t), rates.gdot, rates.energy, self.q)
         self.history.append(state, self._segment)
         if solver.status == "finished":
             self._solver = None
@@ -296,9 +298,9 @@ class Simulation:
                 raise InvalidInputError("the steady state needs the wall force frozen at force_control_from, "
                                         "which is after onset: run the simulation past it first")
             probe.advance(max(need))
-        t_piece = t if t > 0 else 0.0
-        system = GrowthSystem(self.model, self._laws(t_piece + 1e-12), lambda tt: self.protocol.load(
-            tt, t_piece + 1e-12, probe.N_frozen), probe.M_h, self.guess)
+        after = t + 1e-12          # laws and axial mode as they hold just after t
+        system = GrowthSystem(self.model, self._laws(after), lambda tt: self.protocol.load(
+            tt, after, probe.N_frozen), probe.M_h, self.guess)
         u = (self.u if guess is None else np.asarray(guess, dtype=float)).copy()
         r = system.rates(u, t, jac=True)
         norm = np.linalg.norm(r.udot)
@@ -322,11 +324,8 @@ class Simulation:
             u, r, norm = trial, rt, np.linalg.norm(rt.udot)
         else:
             raise SolverError(f"the steady state at t = {t:g} did not converge", time=t)
-        saved = self.t, self.q
-        self.t, self.q = t, np.zeros(N_BOOK)
-        state = self._state(r.fields, system.load_at(t), r.gdot, r.energy)
-        self.t, self.q = saved
-        return state
+        # a steady state has no history: its bookkeeping integrals are zero
+        return self._state(t, r.fields, system.load_at(t), r.gdot, r.energy, np.zeros(N_BOOK))
 
 
 #: node counts per layer tried by :func:`choose_nodes`, coarse to fine
