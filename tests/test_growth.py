@@ -280,7 +280,7 @@ def test_temporal_error_follows_the_requested_tolerance():
     errors = {rtol: abs(g_inner(rtol) - ref) for rtol in (1e-4, 1e-6, 1e-8)}
     assert errors[1e-4] > errors[1e-6] > errors[1e-8], errors
     for rtol, err in errors.items():
-        assert err <= 100 * rtol, errors
+        assert err <= rtol, errors           # delivered within the requested tolerance
 
 
 def test_spatial_convergence_of_growth_is_exponential():

@@ -81,8 +81,10 @@ def test_exact_jacobian_with_an_invariant_dependent_growth_energy():
             up[k] += h
             um[k] -= h
             fd[:, k] = (system.rates(up, 1.0).udot - system.rates(um, 1.0).udot) / (2 * h)
-        # central differences with h = 1e-6: truncation ~1e-12 |f'''|, rounding ~1e-16/1e-6
-        assert np.max(np.abs(J - fd)) <= 1e-6 * np.max(np.abs(J)), np.max(np.abs(J - fd))
+        # central differences with h = 1e-6: truncation ~h^2 = 1e-12, rounding and the equilibrium
+        # residual (1e-13) over 2h: the measured FD error is ~1.5e-10 of max|J|; a missing or wrong
+        # term of the growth energy's invariant derivatives is O(1e-3) or more
+        assert np.max(np.abs(J - fd)) <= 1e-8 * np.max(np.abs(J)), np.max(np.abs(J - fd))
 
 
 def test_energy_balance_with_an_invariant_dependent_growth_energy():
