@@ -64,9 +64,9 @@ class History:
         self.layers = list(layers)
         self.slices = [slice(int(s.start), int(s.stop)) for s in slices]
         self.meta = dict(meta or {})
-        self._rows = {k: [] for k in QUANTITIES}
-        self._layer_rows = {name: [] for name in self.layers}
-        self._segment = []
+        # one entry per state: appending is a single list operation, so the record stays consistent
+        # even when it is read (and saved) from a signal handler in the middle of a run
+        self._entries: list[tuple[State, int]] = []
         self._cache = {}
 
     # ---------------------------------------------------------------- building
@@ -75,36 +75,35 @@ class History:
     MERGE_TOL = 1e-9
 
     def append(self, state: State, segment: int):
-        if (self._segment and self._segment[-1] == segment
-                and 0.0 <= state.t - self._rows["t"][-1] <= self.MERGE_TOL * max(1.0, abs(state.t))):
-            for rows in list(self._rows.values()) + list(self._layer_rows.values()):
-                rows.pop()
-            self._segment.pop()
-        for k in QUANTITIES:
-            self._rows[k].append(np.asarray(state.values[k], dtype=float))
-        for name in self.layers:
-            self._layer_rows[name].append(float(state.layer_thickness[name]))
-        self._segment.append(int(segment))
-        self._cache.clear()
+        entry = (state, int(segment))
+        last = self._entries[-1] if self._entries else None
+        if (last is not None and last[1] == entry[1]
+                and 0.0 <= state.t - last[0].t <= self.MERGE_TOL * max(1.0, abs(state.t))):
+            self._entries[-1] = entry
+        else:
+            self._entries.append(entry)
 
     # ---------------------------------------------------------------- reading
     def __len__(self):
-        return len(self._segment)
+        return len(self._entries)
 
     def __getitem__(self, name) -> np.ndarray:
-        if name not in self._cache:
+        entries = list(self._entries)               # a consistent snapshot
+        key = (name, len(entries), entries[-1][0].t if entries else None)
+        if key not in self._cache:
             if name in QUANTITIES:
-                a = np.array(self._rows[name], dtype=float)
-            elif name.startswith("thickness:") and name[10:] in self._layer_rows:
-                a = np.array(self._layer_rows[name[10:]], dtype=float)
+                a = np.array([s.values[name] for s, _ in entries], dtype=float)
+            elif name.startswith("thickness:") and name[10:] in self.layers:
+                a = np.array([s.layer_thickness[name[10:]] for s, _ in entries], dtype=float)
             elif name == "segment":
-                a = np.array(self._segment, dtype=int)
+                a = np.array([seg for _, seg in entries], dtype=int)
             else:
                 raise KeyError(f"no quantity {name!r}; known: {sorted(QUANTITIES)} and "
                                f"{['thickness:' + n for n in self.layers]}")
             a.setflags(write=False)
-            self._cache[name] = a
-        return self._cache[name]
+            self._cache = {k: v for k, v in self._cache.items() if k[1:] == key[1:]}
+            self._cache[key] = a
+        return self._cache[key]
 
     @property
     def t(self):
@@ -114,8 +113,7 @@ class History:
         return list(QUANTITIES) + ["thickness:" + n for n in self.layers]
 
     def state(self, k) -> State:
-        values = {name: self._rows[name][k] for name in QUANTITIES}
-        return State(values, {n: self._layer_rows[n][k] for n in self.layers})
+        return self._entries[k][0]
 
     def at(self, t, name):
         """``name`` at time ``t`` by cubic interpolation within the segment containing ``t``.
@@ -170,11 +168,11 @@ class History:
             header = json.loads(str(data["header"]))
             h = cls(data["R"], header["layers"], [slice(a, b) for a, b in header["slices"]],
                     header["meta"])
-            for k in QUANTITIES:
-                h._rows[k] = list(np.array(data[k]))
-            for n in h.layers:
-                h._layer_rows[n] = [float(v) for v in data["thickness:" + n]]
-            h._segment = [int(v) for v in data["segment"]]
+            columns = {k: np.array(data[k]) for k in QUANTITIES}
+            thick = {n: np.array(data["thickness:" + n]) for n in h.layers}
+            h._entries = [(State({k: (float(columns[k][i]) if columns[k].ndim == 1 else columns[k][i])
+                                  for k in QUANTITIES}, {n: float(thick[n][i]) for n in h.layers}),
+                           int(seg)) for i, seg in enumerate(data["segment"])]
         return h
 
     def to_csv(self, path):
