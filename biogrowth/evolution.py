@@ -30,7 +30,7 @@ BOOK_NAMES = ("external_work", "dissipation", "configurational_work", "mass_supp
 
 @dataclass
 class Rates:
-    """Rates at one state."""
+    """Rates at one state (or, from :meth:`GrowthSystem.evaluate`, at a batch: leading axis ``B``)."""
 
     gdot: np.ndarray        # per node
     udot: np.ndarray        # per degree of freedom
@@ -39,26 +39,60 @@ class Rates:
     book: np.ndarray        # (4,) bookkeeping rates
     energy: float           # stored energy E
     fields: Fields
-    jac: np.ndarray = None  # d udot / d u
+    jac: np.ndarray = None  # d udot / d u  (equilibrium eliminated)
+    # the equilibrium constraint h(u, y, t) = 0 at (u, y), which need not satisfy it
+    h: np.ndarray = None        # (ny,) residual
+    h_scale: np.ndarray = None  # (ny,) its natural scale
+    h_y: np.ndarray = None      # (ny, ny)
+    h_u: np.ndarray = None      # (ny, n_dof)
+    h_t: np.ndarray = None      # (ny,)
+    udot_y: np.ndarray = None   # (n_dof, ny) d udot / d y at fixed u
+
+    def take(self, k) -> Rates:
+        out = {}
+        for name in self.__dataclass_fields__:
+            v = getattr(self, name)
+            out[name] = v.take(k) if isinstance(v, Fields) else (
+                (float(v[k]) if np.ndim(v) == 1 else v[k]) if isinstance(v, np.ndarray) else v)
+        return Rates(**out)
 
 
 def _inverse(A):
-    """Inverse of the 1x1 or 2x2 constraint Jacobian, in closed form."""
-    if A.shape == (1, 1):
-        return np.array([[1.0 / A[0, 0]]])
-    det = A[0, 0] * A[1, 1] - A[0, 1] * A[1, 0]
-    return np.array([[A[1, 1], -A[0, 1]], [-A[1, 0], A[0, 0]]]) / det
+    """Inverses of a batch ``(B, n, n)`` of 1x1 or 2x2 constraint Jacobians, in closed form."""
+    if A.shape[-1] == 1:
+        return 1.0 / A
+    det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
+    return np.stack([np.stack([A[:, 1, 1], -A[:, 0, 1]], -1),
+                     np.stack([-A[:, 1, 0], A[:, 0, 0]], -1)], -2) / det[:, None, None]
+
+
+class Loads:
+    """The loads at a batch of times, as arrays (one axial mode)."""
+
+    def __init__(self, loads):
+        self.list = loads
+        self.mode = loads[0].mode
+        self.p_i = np.array([ld.p_i for ld in loads])
+        self.dp_i = np.array([ld.dp_i for ld in loads])
+        self.value = np.array([ld.value for ld in loads])
+        self.rate = np.array([ld.rate for ld in loads])
 
 
 class GrowthSystem:
-    """``du/dt = f(u, t)`` for one interval, equilibrium eliminated by Newton at every call."""
+    """``du/dt = f(u, t)`` for one interval, equilibrium ``h(u, y, t) = 0`` for ``y = (s[, lam])``.
+
+    :meth:`rates` eliminates the equilibrium by Newton at every call (the ODE that scipy's
+    integrators see); :meth:`evaluate` gives the rates and the constraint with its derivatives
+    at given ``(u, y)`` for a batch of states, so that an integrator can solve stages and
+    equilibrium in one Newton system (:mod:`biogrowth.collocation`).
+    """
 
     def __init__(self, model: Model, growth, load_at, M_h, guess, tol=None):
         self.model, self.growth, self.load_at = model, growth, load_at
         self.M_h = np.asarray(M_h)
         self.guess = [float(guess[0]), float(guess[1])]
         self.tol = tol
-        # first-order predictor of the equilibrium unknowns: y(g, t) ~ y0 + dy/dg (g - g0) + dy/dt (t - t0)
+        # first-order predictor of the equilibrium unknowns: y(u, t) ~ y0 + dy/du (u - u0) + dy/dt (t - t0)
         self._pred = None
         grid = model.grid
         self._layers = list(zip(model.artery, grid.slices, grid.D))
@@ -70,18 +104,25 @@ class GrowthSystem:
 
     # -------------------------------------------------------------- helpers
     def g_of(self, u):
-        return u[self.model.dof]
+        return u[..., self.model.dof]
 
-    def equilibrium(self, u, t, derivatives="y"):
-        g = self.g_of(u)
+    def unknowns(self, fl, mode):
+        """The equilibrium unknowns ``y`` of fields ``fl``: ``(s,)`` under stretch control, else ``(s, lam)``."""
+        return np.array([fl.s]) if mode == "stretch" else np.array([fl.s, fl.lam])
+
+    def check_growth(self, g, t):
         if not np.all(np.isfinite(g)) or np.any(g <= 0):
             raise SolverError(f"the growth factor left (0, inf) at t = {t:g} (min {np.min(g):.3g}, "
                               f"max {np.max(g):.3g}); tighten rtol or check the growth parameters", time=t)
+
+    def equilibrium(self, u, t, derivatives="y"):
+        g = self.g_of(u)
+        self.check_growth(g, t)
         load = self.load_at(t)
         guess = self.guess
         if self._pred is not None:
-            g0, t0, y0, dydg, dydt = self._pred
-            y = y0 + dydg @ (g - g0) + dydt * (t - t0)
+            u0, t0, y0, dydu, dydt = self._pred
+            y = y0 + dydu @ (u - u0) + dydt * (t - t0)
             if y[0] > 0 and (len(y) == 1 or y[1] > 0):
                 guess = [y[0], y[1] if len(y) > 1 else self.guess[1]]
         fl = self.model.solve(g, load, self.growth, guess, derivatives, time=t, tol=self.tol)
@@ -89,42 +130,45 @@ class GrowthSystem:
         return fl, load
 
     def _gradient(self, g, jac):
-        """Gradient term ``T`` per node, its Jacobian, and the gradient energy density per node."""
+        """Gradient term ``T`` per node (batched), its Jacobian, and the gradient energy density."""
         m = self.model
-        N = m.grid.size
-        T, e_grad = np.zeros(N), np.zeros(N)
-        dT = np.zeros((N, N)) if jac else None
+        B, N = g.shape
+        T, e_grad = np.zeros((B, N)), np.zeros((B, N))
+        dT = np.zeros((B, N, N)) if jac else None
         for layer, s, D in self._layers:
             kh = layer.growth_energy.kappa_hat
             if kh == 0:
                 continue
-            gs = g[s]
-            gR = D @ gs
+            gs = g[:, s]
+            gR = gs @ D.T
             kappa = m.grid.w[s] * kh * gs ** 3 * m.flux_factor[s]
-            T[s] = D.T @ (kappa * gR)
-            e_grad[s] = 0.5 * kh * np.exp(-2 * m.omega1[s]) * gR ** 2
+            T[:, s] = (kappa * gR) @ D
+            e_grad[:, s] = 0.5 * kh * np.exp(-2 * m.omega1[s]) * gR ** 2
             if jac:
-                dT[s, s] = D.T @ (kappa[:, None] * D) + D.T @ np.diag(3 * kappa / gs * gR)
+                dT[:, s, s] = np.einsum("ji,bj,jk->bik", D, kappa, D) + D.T * (3 * kappa / gs * gR)[:, None, :]
         return T, dT, e_grad
 
     def _invert(self, omega, B):
-        """``udot`` with ``sum_{j in d} omega_j phi'_j(udot_d) = B_d`` (Newton; exact at once if quadratic)."""
-        m, dof = self.model, self.model.dof
+        """``udot`` with ``sum_{j in d} omega_j phi'_j(udot_d) = B_d`` (Newton; exact at once if quadratic).
+
+        Batched: ``omega`` ``(B, N)``, ``B`` ``(B, n_dof)``; returns ``udot``, the tangent
+        ``sum omega phi''`` per dof and ``phi'`` per node.
+        """
+        m, dof, P = self.model, self.model.dof, self._P
         if self._K is not None:                     # phi = K/2 gdot^2: phi' is linear
-            Kd = np.bincount(dof, omega * self._K, m.n_dof)
+            Kd = (omega * self._K) @ P
             x = B / Kd
-            return x, Kd, self._K * x[dof]
+            return x, Kd, self._K * x[:, dof]
         stiff = np.empty_like(omega)
 
         def assemble(x):
             force = np.empty_like(omega)
             for layer, s, _ in self._layers:
-                force[s] = layer.dissipation.force(x[dof[s]])
-                stiff[s] = layer.dissipation.stiffness(x[dof[s]])
-            return (np.bincount(dof, omega * force, m.n_dof),
-                    np.bincount(dof, omega * stiff, m.n_dof), force)
+                force[:, s] = layer.dissipation.force(x[:, dof[s]])
+                stiff[:, s] = layer.dissipation.stiffness(x[:, dof[s]])
+            return (omega * force) @ P, (omega * stiff) @ P, force
 
-        x = np.zeros(m.n_dof)
+        x = np.zeros_like(B)
         for _ in range(60):
             res, Kd, force = assemble(x)
             dx = (res - B) / Kd
@@ -136,58 +180,85 @@ class GrowthSystem:
 
     # -------------------------------------------------------------- the ODE
     def rates(self, u, t, jac=False) -> Rates:
-        m = self.model
+        """Rates at ``u`` with the equilibrium solved at ``t`` (the ODE ``du/dt = f(u, t)``)."""
         fl, load = self.equilibrium(u, t, "g" if jac else "y")
-        g = fl.g
+        y = self.unknowns(fl, load.mode)
+        out = self.evaluate(u[None], y[None], [t], jac=jac, fields=fl, loads=[load]).take(0)
+        self._pred = (u.copy(), t, y, -np.linalg.solve(out.h_y, out.h_u), -np.linalg.solve(out.h_y, out.h_t))
+        return out
+
+    def evaluate(self, U, Y, times, jac=False, fields=None, loads=None) -> Rates:
+        """Rates, stored energy and the equilibrium constraint at a batch of states ``(U, Y)`` at ``times``.
+
+        ``U`` is ``(B, n_dof)``, ``Y`` ``(B, ny)``. The bookkeeping rates use the rates of ``y``
+        that keep ``h = 0`` (exact once ``h = 0``). With ``jac`` the Jacobian of ``udot`` along
+        the constraint manifold, ``d udot/du - d udot/dy h_y^-1 h_u``, per state.
+        """
+        m = self.model
+        loads = Loads(loads if loads is not None else [self.load_at(t) for t in times])
+        stretch = loads.mode == "stretch"
+        g = U[:, m.dof]
+        if fields is None:
+            lam = loads.value if stretch else Y[:, 1]
+            fl = m.fields(g, Y[:, 0], lam, self.growth, "g" if jac else "y")
+        else:
+            fl = _as_batch(fields)
         omega = m.grid.w * fl.dvdR
         F = fl.force - self.M_h
         T, dT, e_grad = self._gradient(g, jac)
-        B = np.bincount(m.dof, omega * F - T, m.n_dof)
-        udot, Kd, phi1 = self._invert(omega, B)
+        udot, Kd, phi1 = self._invert(omega, (omega * F - T) @ self._P)
         if not np.all(np.isfinite(udot)):
+            t = float(np.asarray(times)[0])
             raise SolverError(f"the growth rate is not finite at t = {t:g} (a law gave NaN/inf, or the driving "
                               "force overflowed); check the layer laws and their parameters", time=t)
-        gdot = udot[m.dof]
-        # equilibrium unknowns: h(g, y, t) = 0  ->  h_y ydot = -(h_g gdot + h_t)
-        h_y, h_g, h_t = self._constraint_derivatives(fl, load)
-        y0 = np.array([fl.s]) if load.mode == "stretch" else np.array([fl.s, fl.lam])
+        gdot = udot[:, m.dof]
+        h, h_y, h_g, h_t, scale = self._constraint(fl, loads)
+        ny = h.shape[1]
+        F_y = fl.F_y[:, :ny]
+        # d udot / d y at fixed u (the dissipation tangent Kd is that of phi')
+        udot_y = np.einsum("bkn,nd->bdk", omega[:, None, :] * F_y, self._P) / Kd[:, :, None]
         h_inv = _inverse(h_y)
-        dydg = -h_inv @ h_g
-        self._pred = (g, t, y0, dydg, -h_inv @ h_t)
-        ydot = dydg @ gdot - h_inv @ h_t
-        if load.mode == "stretch":
-            sdot, lamdot = ydot[0], load.rate
-        else:
-            sdot, lamdot = ydot
+        dydg = -np.einsum("bij,bjn->bin", h_inv, h_g)
+        dydt = -np.einsum("bij,bj->bi", h_inv, h_t)
+        ydot = np.einsum("bin,bn->bi", dydg, gdot) + dydt
+        sdot = ydot[:, 0]
+        lamdot = loads.rate if stretch else ydot[:, 1]
         W = fl.local.W + e_grad
-        book = TWO_PI * np.array([
-            0.0,
-            omega @ (phi1 * gdot),
-            omega @ (-self.M_h * gdot),
-            omega @ (3.0 * gdot / g * W),
-        ])
-        book[0] = np.pi * fl.lam * load.p_i * sdot + fl.N * lamdot
+        book = np.stack([
+            np.pi * fl.lam * loads.p_i * sdot + fl.N * lamdot,
+            TWO_PI * np.einsum("bn,bn->b", omega, phi1 * gdot),
+            TWO_PI * np.einsum("bn,bn->b", omega, -self.M_h * gdot),
+            TWO_PI * np.einsum("bn,bn->b", omega, 3.0 * gdot / g * W),
+        ], axis=-1)
         out = Rates(gdot=gdot, udot=udot, sdot=sdot, lamdot=lamdot, book=book,
-                    energy=TWO_PI * float(omega @ W), fields=fl)
+                    energy=TWO_PI * np.einsum("bn,bn->b", omega, W), fields=fl,
+                    h=h, h_scale=scale, h_y=h_y, h_u=h_g @ self._P, h_t=h_t, udot_y=udot_y)
         if jac:
-            F_y = fl.F_y[:1] if load.mode == "stretch" else fl.F_y
-            dFdg = fl.F_g + F_y.T @ dydg
-            A = omega[:, None] * dFdg - dT
-            A[np.diag_indices_from(A)] += 3.0 * omega / g * (F - phi1)
-            out.jac = (self._P.T @ A @ self._P) / Kd[:, None]
+            dFdg = fl.F_g + np.einsum("bkn,bkj->bnj", F_y, dydg)
+            A = omega[:, :, None] * dFdg - dT
+            diag = np.arange(g.shape[1])
+            A[:, diag, diag] += 3.0 * omega / g * (F - phi1)
+            out.jac = (self._P.T @ A @ self._P) / Kd[:, :, None]
         return out
 
     @staticmethod
-    def _constraint_derivatives(fl, load):
-        """``h_y``, ``h_g`` and ``h_t`` of the equilibrium constraint (as in Model.residual)."""
-        if load.mode == "stretch":                # h = P(s, lam(t), g) - p_i(t)
-            return np.array([[fl.P_y[0]]]), fl.P_g[None, :], np.array([fl.P_y[1] * load.rate - load.dp_i])
-        if load.mode == "force":
-            J2, h2t = fl.N_y, -load.rate
-        else:
-            J2 = fl.N_y - np.array([np.pi * load.p_i, 0.0])
-            h2t = -np.pi * fl.s * load.dp_i - load.rate
-        return np.array([fl.P_y, J2]), np.stack([fl.P_g, fl.N_g]), np.array([-load.dp_i, h2t])
+    def _constraint(fl, loads):
+        """Residual ``h``, ``h_y``, ``h_g`` (per node), ``h_t`` and the scales of the equilibrium (as Model.residual)."""
+        B = len(loads.p_i)
+        pscale = np.abs(loads.p_i) + fl.P_scale
+        h1 = fl.P - loads.p_i
+        if loads.mode == "stretch":                # h = P(s, lam(t), g) - p_i(t)
+            return (h1[:, None], fl.P_y[:, None, :1], fl.P_g[:, None, :],
+                    (fl.P_y[:, 1] * loads.rate - loads.dp_i)[:, None], pscale[:, None])
+        if loads.mode == "force":
+            h2, J2, h2t = fl.N - loads.value, fl.N_y, -loads.rate
+        else:                                      # closed ends: N = F + pi r_i^2 p_i
+            h2 = fl.N - np.pi * fl.s * loads.p_i - loads.value
+            J2 = fl.N_y - np.stack([np.pi * loads.p_i, np.zeros(B)], -1)
+            h2t = -np.pi * fl.s * loads.dp_i - loads.rate
+        nscale = np.abs(loads.value) + np.abs(fl.N) + np.pi * fl.s * np.abs(loads.p_i) + 1e-300
+        return (np.stack([h1, h2], -1), np.stack([fl.P_y, J2], -2), np.stack([fl.P_g, fl.N_g], -2),
+                np.stack([-loads.dp_i, h2t], -1), np.stack([pscale, nscale], -1))
 
     def fun(self, t, y):
         r = self.rates(y[:self.model.n_dof], t)
@@ -199,3 +270,8 @@ class GrowthSystem:
         J = np.zeros((n + N_BOOK, n + N_BOOK))
         J[:n, :n] = r.jac
         return J
+
+
+def _as_batch(fl):
+    from .mechanics import _batch
+    return _batch(fl)

@@ -24,10 +24,10 @@ MONOMIALS = np.array([
 
 
 def log_stretches(R, r, lam, g, omega2):
-    """``(e_r, e_t, e_z)`` of MODEL.md §2, shape ``(3, n)``; ``e_r = -e_t - e_z`` (``J = 1``)."""
+    """``(e_r, e_t, e_z)`` of MODEL.md §2, shape ``(..., 3, n)``; ``e_r = -e_t - e_z`` (``J = 1``)."""
     e_t = np.log(r / (R * g)) - omega2
     e_z = np.log(lam / g) * np.ones_like(e_t)
-    return np.stack([-e_t - e_z, e_t, e_z])
+    return np.stack([-e_t - e_z, e_t, e_z], axis=-2)
 
 
 class CylindricalInvariants:

@@ -41,9 +41,40 @@ from .radial import RadialGrid
 TWO_PI = 2.0 * np.pi
 
 
+def _take(obj, k):
+    """Batch element ``k`` of a batched dataclass: every array is indexed on its first (batch) axis."""
+    out = {}
+    for name in obj.__dataclass_fields__:
+        v = getattr(obj, name)
+        if isinstance(v, np.ndarray):
+            v = v[k]
+            v = float(v) if v.ndim == 0 else v
+        elif isinstance(v, Local):
+            v = v.take(k)
+        out[name] = v
+    return type(obj)(**out)
+
+
+def _batch(obj):
+    """A one-state dataclass as a batch of one (the inverse of ``take(0)``)."""
+    out = {}
+    for name in obj.__dataclass_fields__:
+        v = getattr(obj, name)
+        if isinstance(v, (np.ndarray, float, np.floating)):
+            v = np.asarray(v)[None]
+        elif isinstance(v, Local):
+            v = _batch(v)
+        out[name] = v
+    return type(obj)(**out)
+
+
 @dataclass
 class Local:
-    """Constitutive response at every node for given log stretches and ``g``."""
+    """Constitutive response at every node for given log stretches and ``g``.
+
+    Batched (the batch axis first: ``W`` is ``(B, N)``, ``sig`` ``(B, 3, N)``) or, after
+    :meth:`take`, one state (``W`` ``(N,)``, ``sig`` ``(3, N)``).
+    """
 
     W: np.ndarray          # W_e + psi (local energy per grown volume)
     sig: np.ndarray        # (3, N) sigma_bar_aa
@@ -56,10 +87,17 @@ class Local:
     psi_ge: np.ndarray = None    # (2, N) reduced e-derivative of dpsi/dg
     psi_gg: np.ndarray = None    # d2psi/dg2
 
+    def take(self, k) -> Local:
+        return _take(self, k)
+
 
 @dataclass
 class Fields:
-    """Everything at one equilibrium candidate ``(g, s, lam)``; derivatives where asked for."""
+    """Everything at one equilibrium candidate ``(g, s, lam)``; derivatives where asked for.
+
+    Shapes are those of one state; a batch of ``B`` states carries a leading axis ``B`` on
+    every array (scalars become ``(B,)``) and :meth:`take` returns one of them.
+    """
 
     g: np.ndarray
     s: float
@@ -85,11 +123,18 @@ class Fields:
 
     @property
     def r_i(self):
-        return float(self.r[0])
+        return self.r[..., 0]
+
+    def take(self, k) -> Fields:
+        return _take(self, k)
 
 
 class Model:
-    """An :class:`Artery` on a :class:`RadialGrid`: node arrays and the equilibrium maps."""
+    """An :class:`Artery` on a :class:`RadialGrid`: node arrays and the equilibrium maps.
+
+    :meth:`fields` and :meth:`local` are vectorised over nodes and over a batch of states
+    (``g`` of shape ``(B, N)``): one call serves all stages of a time step, or all output times.
+    """
 
     def __init__(self, artery: Artery, nodes_per_layer):
         if np.ndim(nodes_per_layer) == 0:
@@ -98,6 +143,7 @@ class Model:
         self.nodes_per_layer = [int(n) for n in nodes_per_layer]
         self.grid = RadialGrid.build(artery.radii, self.nodes_per_layer)
         R = self.grid.R
+        self._QT = np.ascontiguousarray(self.grid.Q.T)
         self.omega1 = np.concatenate([layer.omega1(R[s]) for layer, s in zip(artery, self.grid.slices)])
         self.omega2 = np.concatenate([layer.omega2(R[s]) for layer, s in zip(artery, self.grid.slices)])
         self.E = np.exp(self.omega1 + self.omega2)
@@ -120,104 +166,130 @@ class Model:
 
     # ------------------------------------------------------------------ local response
     def local(self, e, g, growth, second=True) -> Local:
-        """Constitutive response per node; ``growth`` is one (frozen) growth energy per layer."""
-        N = e.shape[1]
-        W, M_el, psi_g = np.empty(N), np.empty(N), np.empty(N)
-        sig = np.empty((3, N))
-        Wi_all = np.empty((9, N))
+        """Constitutive response per node; ``growth`` is one (frozen) growth energy per layer.
+
+        ``e`` is ``(B, 3, N)`` and ``g`` ``(B, N)``: within a layer the laws see all ``B n``
+        points of the batch at once, as ``(9, B n)`` invariants.
+        """
+        B, N = g.shape
+        W, M_el, psi_g = np.empty((B, N)), np.empty((B, N)), np.empty((B, N))
+        sig = np.empty((B, 3, N))
+        Wi_all = np.empty((B, 9, N))
         if second:
-            S = np.empty((3, 3, N))
-            tau_g, psi_ge, psi_gg = np.zeros((2, N)), np.zeros((2, N)), np.empty(N)
+            dtau = np.empty((B, 2, 2, N))
+            tau_g, psi_ge, psi_gg = np.zeros((B, 2, N)), np.zeros((B, 2, N)), np.empty((B, N))
         for layer, kin, gl, s in zip(self.artery, self.kinematics, growth, self.grid.slices):
-            I, G, H = kin.evaluate(e[:, s], second)
-            gs = g[s]
+            n = s.stop - s.start
+
+            def back(x):                                 # (..., B n) -> (B, ..., n)
+                return np.moveaxis(x.reshape(x.shape[:-1] + (B, n)), -2, 0)
+
+            el = e[:, :, s].transpose(1, 0, 2).reshape(3, B * n)
+            gs = g[:, s].reshape(B * n)
+            I, G, H = kin.evaluate(el, second)
             used = kin.used                              # the solver contracts over these rows only
             We, Wi, Wij = layer.elastic.derivatives(I, second)
-            W[s] = We + gl.energy(gs, I)
+            W[:, s] = back(We + gl.energy(gs, I))
             if gl.depends_on_invariants:
                 Wi = Wi + gl.dI(gs, I)
-            Wi_all[:, s] = Wi
+            Wi_all[:, :, s] = back(Wi)
             Wu = Wi[used]
-            sig[:, s] = principal_stress(Wu, G)
-            M_el[s] = -np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs))
-            psi_g[s] = gl.dg(gs, I)
+            sig[:, :, s] = back(principal_stress(Wu, G))
+            M_el[:, s] = back(-np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs)))
+            psi_g[:, s] = back(gl.dg(gs, I))
             if second:
                 if gl.depends_on_invariants:
                     Wij = Wij + gl.dIdI(gs, I)
                     dg_sig = principal_stress(gl.dgdI(gs, I)[used], G)   # d sigma_bar / dg at fixed e
-                    tau_g[:, s] = dg_sig[1:] - dg_sig[0]                   # d tau / dg
-                    psi_ge[:, s] = dg_sig[1:] - dg_sig[0]                  # reduced d(dpsi/dg)/de
-                S[:, :, s] = stress_hessian(Wu, Wij[np.ix_(used, used)], G, H)
-                psi_gg[s] = gl.dgdg(gs, I)
+                    tau_g[:, :, s] = back(dg_sig[1:] - dg_sig[0])          # d tau / dg
+                    psi_ge[:, :, s] = back(dg_sig[1:] - dg_sig[0])         # reduced d(dpsi/dg)/de
+                S = stress_hessian(Wu, Wij[np.ix_(used, used)], G, H)
+                # reduced Hessian (e_r = -e_t - e_z): d tau_a / d e_b = S_ab - S_ar - S_rb + S_rr
+                dtau[:, :, :, s] = back(S[1:, 1:] - S[1:, :1] - S[:1, 1:] + S[:1, :1])
+                psi_gg[:, s] = back(gl.dgdg(gs, I))
         loc = Local(W=W, sig=sig, M_el=M_el, psi_g=psi_g, Wi=Wi_all)
-        loc.tau = sig[1:] - sig[0]
+        loc.tau = sig[:, 1:] - sig[:, :1]
         if second:
-            # reduced Hessian (e_r = -e_t - e_z): d tau_a / d e_b = S_ab - S_ar - S_rb + S_rr
-            red = S[1:, 1:] - S[1:, :1] - S[:1, 1:] + S[:1, :1]
-            loc.dtau, loc.tau_g, loc.psi_ge, loc.psi_gg = red, tau_g, psi_ge, psi_gg
+            loc.dtau, loc.tau_g, loc.psi_ge, loc.psi_gg = dtau, tau_g, psi_ge, psi_gg
         return loc
 
     def shear(self, fl) -> np.ndarray:
-        """Physical shear stress ``sigma_tz`` at every node (MODEL.md §4; output only)."""
-        e = log_stretches(self.grid.R, fl.r, fl.lam, fl.g, self.omega2)
-        out = np.empty(self.grid.size)
+        """Physical shear stress ``sigma_tz`` at every node (MODEL.md §4; output only); batched like ``fl``."""
+        if np.ndim(fl.g) == 1:
+            return self.shear(_batch(fl))[0]
+        e = log_stretches(self.grid.R, fl.r, fl.lam[:, None], fl.g, self.omega2)
+        B = fl.g.shape[0]
+        out = np.empty_like(fl.g)
         for kin, s in zip(self.kinematics, self.grid.slices):
-            out[s] = kin.shear_stress(fl.local.Wi[:, s], e[:, s])
+            n = s.stop - s.start
+            el = e[:, :, s].transpose(1, 0, 2).reshape(3, B * n)
+            Wi = fl.local.Wi[:, :, s].transpose(1, 0, 2).reshape(9, B * n)
+            out[:, s] = kin.shear_stress(Wi, el).reshape(B, n)
         return out
 
     # ------------------------------------------------------------------ fields and derivatives
     def fields(self, g, s, lam, growth, derivatives="y") -> Fields:
-        """Fields at ``(g, s, lam)``; ``derivatives`` is ``"none"``, ``"y"`` (in s, lam) or ``"g"`` (all)."""
+        """Fields at ``(g, s, lam)``; ``derivatives`` is ``"none"``, ``"y"`` (in s, lam) or ``"g"`` (all).
+
+        ``g`` of shape ``(N,)`` with scalar ``s``, ``lam`` gives one state; ``(B, N)`` with ``(B,)``
+        arrays a batch (every output with a leading axis ``B``).
+        """
+        g = np.asarray(g, dtype=float)
+        if g.ndim == 1:
+            return self.fields(g[None], np.array([s], dtype=float), np.array([lam], dtype=float), growth,
+                               derivatives).take(0)
+        s, lam = np.asarray(s, dtype=float), np.asarray(lam, dtype=float)
         grid = self.grid
-        R, w, Q = grid.R, grid.w, grid.Q
+        R, w, Q, QT = grid.R, grid.w, grid.Q, self._QT
+        B, N = g.shape
+        lc = lam[:, None]
         dvdR = R * g ** 3 * self.E
-        V = Q @ dvdR
-        r2 = s + 2.0 * V / lam
+        V = dvdR @ QT
+        r2 = s[:, None] + 2.0 * V / lc
         if not (r2.min() > 0 and math.isfinite(r2.sum())):
             raise FloatingPointError("non-positive r^2")
         r = np.sqrt(r2)
-        e = log_stretches(R, r, lam, g, self.omega2)
+        e = log_stretches(R, r, lc, g, self.omega2)
         second = derivatives != "none"
         loc = self.local(e, g, growth, second=second)
-        tau_t, tau_z = loc.tau
-        c = dvdR / (lam * r2)
+        tau_t, tau_z = loc.tau[:, 0], loc.tau[:, 1]
+        c = dvdR / (lc * r2)
         f = tau_t * c
-        P = float(w @ f)
-        sigma_rr = Q @ f - P                      # sigma_rr(R_o) = 0 and sigma_rr(R_i) = -P exactly
-        p = loc.sig[0] - sigma_rr
+        P = f @ w
+        sigma_rr = f @ QT - P[:, None]            # sigma_rr(R_o) = 0 and sigma_rr(R_i) = -P exactly
+        p = loc.sig[:, 0] - sigma_rr
         M = loc.M_el - 3.0 * p / g
         u = tau_z - 0.5 * tau_t
-        Nw = TWO_PI / lam * float(w @ (u * dvdR))
-        N = Nw + np.pi * s * P
-        out = Fields(g=g, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, P_scale=float(w @ np.abs(f)),
-                     N=N, sigma_rr=sigma_rr, p=p, M=M,
-                     force=M - loc.psi_g)
+        k = TWO_PI / lam
+        Nw = k * ((u * dvdR) @ w)
+        N_ = Nw + np.pi * s * P
+        out = Fields(g=g, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, P_scale=np.abs(f) @ w,
+                     N=N_, sigma_rr=sigma_rr, p=p, M=M, force=M - loc.psi_g)
         if not second:
             return out
         # d e_t/ds, d e_t/dlam through r; d e_z/dlam = 1/lam
         Ls = 0.5 / r2
-        Ll = -V / (lam ** 2 * r2)
-        (t_tt, t_tz), (t_zt, t_zz) = loc.dtau
-        t_tg, t_zg = loc.tau_g
+        Ll = -V / (lc ** 2 * r2)
+        t_tt, t_tz, t_zt, t_zz = loc.dtau[:, 0, 0], loc.dtau[:, 0, 1], loc.dtau[:, 1, 0], loc.dtau[:, 1, 1]
+        t_tg, t_zg = loc.tau_g[:, 0], loc.tau_g[:, 1]
         # f = tau_t c
         f_s = c * (t_tt - 2 * tau_t) * Ls
-        f_l = c * (t_tt * Ll + t_tz / lam - tau_t * (1.0 / lam + 2 * Ll))
-        P_s, P_l = w @ f_s, w @ f_l
-        sig_s, sig_l = Q @ f_s - P_s, Q @ f_l - P_l
+        f_l = c * (t_tt * Ll + t_tz / lc - tau_t * (1.0 / lc + 2 * Ll))
+        P_s, P_l = f_s @ w, f_l @ w
+        sig_s, sig_l = f_s @ QT - P_s[:, None], f_l @ QT - P_l[:, None]
         # u = tau_z - tau_t / 2
         u_t, u_z, u_g = t_zt - 0.5 * t_tt, t_zz - 0.5 * t_tz, t_zg - 0.5 * t_tg
-        k = TWO_PI / lam
-        N_s = k * (w @ (dvdR * u_t * Ls)) + np.pi * P + np.pi * s * P_s
-        N_l = -Nw / lam + k * (w @ (dvdR * (u_t * Ll + u_z / lam))) + np.pi * s * P_l
+        N_s = k * ((dvdR * u_t * Ls) @ w) + np.pi * P + np.pi * s * P_s
+        N_l = -Nw / lam + k * ((dvdR * (u_t * Ll + u_z / lc)) @ w) + np.pi * s * P_l
         # growth force F = M - psi_g = m + 3 sigma_rr / g with the local m = (tau_t + tau_z)/g - psi_g
-        m_t = (t_tt + t_zt) / g - loc.psi_ge[0]
-        m_z = (t_tz + t_zz) / g - loc.psi_ge[1]
+        m_t = (t_tt + t_zt) / g - loc.psi_ge[:, 0]
+        m_z = (t_tz + t_zz) / g - loc.psi_ge[:, 1]
         F_s = m_t * Ls + 3.0 * sig_s / g
-        F_l = m_t * Ll + m_z / lam + 3.0 * sig_l / g
-        out.P_y, out.N_y = np.array([P_s, P_l]), np.array([N_s, N_l])
-        out.F_y = np.stack([F_s, F_l])
+        F_l = m_t * Ll + m_z / lc + 3.0 * sig_l / g
+        out.P_y, out.N_y = np.stack([P_s, P_l], axis=-1), np.stack([N_s, N_l], axis=-1)
+        out.F_y = np.stack([F_s, F_l], axis=1)
         # d e_t / d g_k through r: Lg[j, k] = 3 Q[j, k] dvdR_k / (g_k lam r_j^2); direct: -1/g
-        rowc = 3.0 / (lam * r2)
+        rowc = 3.0 / (lc * r2)
         colc = dvdR / g
         a_f = c * (t_tt - 2 * tau_t)
         b_f = c * (-(t_tt + t_tz) / g + t_tg + 3 * tau_t / g)
@@ -225,16 +297,17 @@ class Model:
         a_u = dvdR * u_t
         b_u = dvdR * (-(u_t + u_z) / g + u_g + 3 * u / g)
         out.P_g = P_g
-        out.N_g = k * (((w * a_u * rowc) @ Q) * colc + w * b_u) + np.pi * s * P_g
+        out.N_g = k[:, None] * (((w * a_u * rowc) @ Q) * colc + w * b_u) + np.pi * s[:, None] * P_g
         if derivatives != "g":
             return out
-        Lg = (rowc[:, None] * Q) * colc[None, :]
-        f_g = a_f[:, None] * Lg
-        f_g[np.diag_indices_from(f_g)] += b_f
-        sig_g = Q @ f_g - P_g[None, :]
+        diag = np.arange(N)
+        Lg = (rowc[:, :, None] * Q) * colc[:, None, :]
+        f_g = a_f[:, :, None] * Lg
+        f_g[:, diag, diag] += b_f
+        sig_g = Q @ f_g - P_g[:, None, :]
         m_g = (t_tg + t_zg) / g - (tau_t + tau_z) / g ** 2 - loc.psi_gg
-        F_g = m_t[:, None] * Lg + (3.0 / g)[:, None] * sig_g
-        F_g[np.diag_indices_from(F_g)] += -(m_t + m_z) / g + m_g - 3.0 * sigma_rr / g ** 2
+        F_g = m_t[:, :, None] * Lg + (3.0 / g)[:, :, None] * sig_g
+        F_g[:, diag, diag] += -(m_t + m_z) / g + m_g - 3.0 * sigma_rr / g ** 2
         out.F_g = F_g
         return out
 
