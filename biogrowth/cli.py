@@ -81,6 +81,24 @@ def _output_folder(text) -> Path:
     return out
 
 
+def _interruption(err):
+    """The KeyboardInterrupt behind ``err``, if a signal arrived inside code that wraps exceptions
+    (e.g. a class body being created while matplotlib imports), else None."""
+    seen = set()
+    while err is not None and id(err) not in seen:
+        if isinstance(err, KeyboardInterrupt):
+            return err
+        seen.add(id(err))
+        err = err.__cause__ or err.__context__
+    return None
+
+
+def _fail(out: Path, history, err):
+    """A run stopped (failed or interrupted): no partial set of outputs, the history so far saved."""
+    _remove_outputs(out)
+    err.cli_note = _save_partial(out, history if history is not None else getattr(err, "history", None), err)
+
+
 def _save_partial(out: Path, history, err) -> str:
     """Save the history of a failed run; returns a note for the error line ('' if nothing saved)."""
     if history is None or len(history) == 0:
@@ -104,17 +122,24 @@ def cmd_run(args):
     scene = load_scene(args.scene)
     out = _output_folder(args.out)
     _remove_outputs(out)
+    history = None
     try:
         summary, history, sim, sc = execute(scene)
-    except (BiogrowthError, KeyboardInterrupt) as err:
-        err.cli_note = _save_partial(out, getattr(err, "history", None), err)
+        history.meta["output_times"] = list(sc.run.output_times)
+        _atomic_write(out / "history.npz", history.save)
+        _atomic_write(out / "history.csv", history.to_csv)
+        _atomic_write(out / "growth.png", lambda p: plot_history(history, p, sc.name))
+        text = json.dumps(summary, indent=2, allow_nan=False)
+        _atomic_write(out / "summary.json", lambda p: Path(p).write_text(text))
+    except Exception as err:
+        stop = err if isinstance(err, BiogrowthError) else _interruption(err)
+        if stop is None:
+            raise
+        _fail(out, history, stop)
+        raise stop from None
+    except KeyboardInterrupt as err:
+        _fail(out, history, err)
         raise
-    history.meta["output_times"] = list(sc.run.output_times)
-    _atomic_write(out / "history.npz", history.save)
-    _atomic_write(out / "history.csv", history.to_csv)
-    _atomic_write(out / "growth.png", lambda p: plot_history(history, p, sc.name))
-    text = json.dumps(summary, indent=2, allow_nan=False)
-    _atomic_write(out / "summary.json", lambda p: Path(p).write_text(text))
     print(f"{sc.name}: {sim.steps} steps in {sim.wall_time:.2f} s ({sim.method}, rtol {sim.rtol:g}, "
           f"nodes per layer {sim.model.nodes_per_layer})")
     for row in summary["outputs"]:
@@ -196,6 +221,14 @@ def build_parser():
     return parser
 
 
+def _interrupted(err, debug):
+    if debug:
+        traceback.print_exc()
+    what = "terminated" if isinstance(err, _Terminated) else "interrupted"
+    print(f"biogrowth: {what}{getattr(err, 'cli_note', '')}", file=sys.stderr)
+    return EXIT_INTERRUPTED
+
+
 def main(argv=None):
     args = build_parser().parse_args(argv)
     try:
@@ -213,11 +246,7 @@ def main(argv=None):
         print(f"biogrowth: error: {one_line(err)}{getattr(err, 'cli_note', '')}", file=sys.stderr)
         return EXIT_INVALID if isinstance(err, InvalidInputError) else EXIT_FAILED
     except KeyboardInterrupt as err:
-        if args.debug:
-            traceback.print_exc()
-        what = "terminated" if isinstance(err, _Terminated) else "interrupted"
-        print(f"biogrowth: {what}{getattr(err, 'cli_note', '')}", file=sys.stderr)
-        return EXIT_INTERRUPTED
+        return _interrupted(err, args.debug)
     except OSError as err:
         if args.debug:
             traceback.print_exc()
@@ -225,6 +254,8 @@ def main(argv=None):
         print(f"biogrowth: error: cannot read or write{where}: {err.strerror or one_line(err)}", file=sys.stderr)
         return EXIT_ERROR
     except Exception as err:                        # a bug: say so in one line, traceback on request
+        if _interruption(err) is not None:           # ... unless a signal arrived inside wrapping code
+            return _interrupted(_interruption(err), args.debug)
         if args.debug:
             traceback.print_exc()
         print(f"biogrowth: internal error: {type(err).__name__}: {one_line(err)[:300]} (this is a bug; "

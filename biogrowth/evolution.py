@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SolverError
-from .mechanics import TWO_PI, Fields, Model
+from .mechanics import TWO_PI, Fields, Loads, Model
 
 N_BOOK = 4
 BOOK_NAMES = ("external_work", "dissipation", "configurational_work", "mass_supply_energy")
@@ -66,18 +66,6 @@ def _inverse(A):
                      np.stack([-A[:, 1, 0], A[:, 0, 0]], -1)], -2) / det[:, None, None]
 
 
-class Loads:
-    """The loads at a batch of times, as arrays (one axial mode)."""
-
-    def __init__(self, loads):
-        self.list = loads
-        self.mode = loads[0].mode
-        self.p_i = np.array([ld.p_i for ld in loads])
-        self.dp_i = np.array([ld.dp_i for ld in loads])
-        self.value = np.array([ld.value for ld in loads])
-        self.rate = np.array([ld.rate for ld in loads])
-
-
 class GrowthSystem:
     """``du/dt = f(u, t)`` for one interval, equilibrium ``h(u, y, t) = 0`` for ``y = (s[, lam])``.
 
@@ -109,6 +97,11 @@ class GrowthSystem:
     def unknowns(self, fl, mode):
         """The equilibrium unknowns ``y`` of fields ``fl``: ``(s,)`` under stretch control, else ``(s, lam)``."""
         return np.array([fl.s]) if mode == "stretch" else np.array([fl.s, fl.lam])
+
+    def loads(self, times) -> Loads:
+        """The loads at ``times`` within the interval (the protocol is linear there)."""
+        times = np.asarray(times, dtype=float)
+        return Loads.linear(self.load_at(float(times[0])), times - times[0])
 
     def check_growth(self, g, t):
         if not np.all(np.isfinite(g)) or np.any(g <= 0):
@@ -148,13 +141,20 @@ class GrowthSystem:
                 dT[:, s, s] = np.einsum("ji,bj,jk->bik", D, kappa, D) + D.T * (3 * kappa / gs * gR)[:, None, :]
         return T, dT, e_grad
 
-    def _invert(self, omega, B):
+    def _invert(self, omega, B, gdot=None):
         """``udot`` with ``sum_{j in d} omega_j phi'_j(udot_d) = B_d`` (Newton; exact at once if quadratic).
 
         Batched: ``omega`` ``(B, N)``, ``B`` ``(B, n_dof)``; returns ``udot``, the tangent
-        ``sum omega phi''`` per dof and ``phi'`` per node.
+        ``sum omega phi''`` per dof and ``phi'`` per node. Given ``gdot``, just ``phi'(gdot)``.
         """
         m, dof, P = self.model, self.model.dof, self._P
+        if gdot is not None:
+            if self._K is not None:
+                return self._K * gdot
+            force = np.empty_like(gdot)
+            for layer, s, _ in self._layers:
+                force[:, s] = layer.dissipation.force(gdot[:, s])
+            return force
         if self._K is not None:                     # phi = K/2 gdot^2: phi' is linear
             Kd = (omega * self._K) @ P
             x = B / Kd
@@ -183,19 +183,19 @@ class GrowthSystem:
         """Rates at ``u`` with the equilibrium solved at ``t`` (the ODE ``du/dt = f(u, t)``)."""
         fl, load = self.equilibrium(u, t, "g" if jac else "y")
         y = self.unknowns(fl, load.mode)
-        out = self.evaluate(u[None], y[None], [t], jac=jac, fields=fl, loads=[load]).take(0)
+        out = self.evaluate(u[None], y[None], [t], jac=jac, fields=fl, loads=Loads.of([load])).take(0)
         self._pred = (u.copy(), t, y, -np.linalg.solve(out.h_y, out.h_u), -np.linalg.solve(out.h_y, out.h_t))
         return out
 
-    def evaluate(self, U, Y, times, jac=False, fields=None, loads=None) -> Rates:
-        """Rates, stored energy and the equilibrium constraint at a batch of states ``(U, Y)`` at ``times``.
+    def evaluate(self, U, Y, times, jac=False, fields=None, loads=None, complete=True) -> Rates:
+        """Rates and the equilibrium constraint at a batch of states ``(U, Y)`` at ``times``.
 
-        ``U`` is ``(B, n_dof)``, ``Y`` ``(B, ny)``. The bookkeeping rates use the rates of ``y``
-        that keep ``h = 0`` (exact once ``h = 0``). With ``jac`` the Jacobian of ``udot`` along
-        the constraint manifold, ``d udot/du - d udot/dy h_y^-1 h_u``, per state.
+        ``U`` is ``(B, n_dof)``, ``Y`` ``(B, ny)``. With ``jac`` the Jacobian of ``udot`` along
+        the constraint manifold, ``d udot/du - d udot/dy h_y^-1 h_u``, per state. ``complete``
+        adds what only a recorded state needs (:meth:`complete`).
         """
         m = self.model
-        loads = Loads(loads if loads is not None else [self.load_at(t) for t in times])
+        loads = self.loads(times) if loads is None else loads
         stretch = loads.mode == "stretch"
         g = U[:, m.dof]
         if fields is None:
@@ -205,60 +205,49 @@ class GrowthSystem:
             fl = _as_batch(fields)
         omega = m.grid.w * fl.dvdR
         F = fl.force - self.M_h
-        T, dT, e_grad = self._gradient(g, jac)
+        T, dT, _ = self._gradient(g, jac)
         udot, Kd, phi1 = self._invert(omega, (omega * F - T) @ self._P)
         if not np.all(np.isfinite(udot)):
             t = float(np.asarray(times)[0])
             raise SolverError(f"the growth rate is not finite at t = {t:g} (a law gave NaN/inf, or the driving "
                               "force overflowed); check the layer laws and their parameters", time=t)
-        gdot = udot[:, m.dof]
-        h, h_y, h_g, h_t, scale = self._constraint(fl, loads)
+        h, h_y, h_g, h_t, scale = m.constraint(fl, loads)
         ny = h.shape[1]
         F_y = fl.F_y[:, :ny]
         # d udot / d y at fixed u (the dissipation tangent Kd is that of phi')
         udot_y = np.einsum("bkn,nd->bdk", omega[:, None, :] * F_y, self._P) / Kd[:, :, None]
-        h_inv = _inverse(h_y)
-        dydg = -np.einsum("bij,bjn->bin", h_inv, h_g)
-        dydt = -np.einsum("bij,bj->bi", h_inv, h_t)
-        ydot = np.einsum("bin,bn->bi", dydg, gdot) + dydt
-        sdot = ydot[:, 0]
-        lamdot = loads.rate if stretch else ydot[:, 1]
-        W = fl.local.W + e_grad
-        book = np.stack([
-            np.pi * fl.lam * loads.p_i * sdot + fl.N * lamdot,
-            TWO_PI * np.einsum("bn,bn->b", omega, phi1 * gdot),
-            TWO_PI * np.einsum("bn,bn->b", omega, -self.M_h * gdot),
-            TWO_PI * np.einsum("bn,bn->b", omega, 3.0 * gdot / g * W),
-        ], axis=-1)
-        out = Rates(gdot=gdot, udot=udot, sdot=sdot, lamdot=lamdot, book=book,
-                    energy=TWO_PI * np.einsum("bn,bn->b", omega, W), fields=fl,
+        out = Rates(gdot=udot[:, m.dof], udot=udot, sdot=None, lamdot=None, book=None, energy=None, fields=fl,
                     h=h, h_scale=scale, h_y=h_y, h_u=h_g @ self._P, h_t=h_t, udot_y=udot_y)
         if jac:
+            dydg = -np.einsum("bij,bjn->bin", _inverse(h_y), h_g)
             dFdg = fl.F_g + np.einsum("bkn,bkj->bnj", F_y, dydg)
             A = omega[:, :, None] * dFdg - dT
             diag = np.arange(g.shape[1])
             A[:, diag, diag] += 3.0 * omega / g * (F - phi1)
             out.jac = (self._P.T @ A @ self._P) / Kd[:, :, None]
+        if complete:
+            self.complete(out, loads, phi1)
         return out
 
-    @staticmethod
-    def _constraint(fl, loads):
-        """Residual ``h``, ``h_y``, ``h_g`` (per node), ``h_t`` and the scales of the equilibrium (as Model.residual)."""
-        B = len(loads.p_i)
-        pscale = np.abs(loads.p_i) + fl.P_scale
-        h1 = fl.P - loads.p_i
-        if loads.mode == "stretch":                # h = P(s, lam(t), g) - p_i(t)
-            return (h1[:, None], fl.P_y[:, None, :1], fl.P_g[:, None, :],
-                    (fl.P_y[:, 1] * loads.rate - loads.dp_i)[:, None], pscale[:, None])
-        if loads.mode == "force":
-            h2, J2, h2t = fl.N - loads.value, fl.N_y, -loads.rate
-        else:                                      # closed ends: N = F + pi r_i^2 p_i
-            h2 = fl.N - np.pi * fl.s * loads.p_i - loads.value
-            J2 = fl.N_y - np.stack([np.pi * loads.p_i, np.zeros(B)], -1)
-            h2t = -np.pi * fl.s * loads.dp_i - loads.rate
-        nscale = np.abs(loads.value) + np.abs(fl.N) + np.pi * fl.s * np.abs(loads.p_i) + 1e-300
-        return (np.stack([h1, h2], -1), np.stack([fl.P_y, J2], -2), np.stack([fl.P_g, fl.N_g], -2),
-                np.stack([-loads.dp_i, h2t], -1), np.stack([pscale, nscale], -1))
+    def complete(self, r: Rates, loads: Loads, phi1=None):
+        """Fill the rates of ``y`` that keep ``h = 0``, the bookkeeping rates and the stored energy of ``r``."""
+        m, fl = self.model, r.fields
+        g, gdot = fl.g, r.gdot
+        if phi1 is None:
+            phi1 = self._invert(m.grid.w * fl.dvdR, None, gdot)
+        omega = m.grid.w * fl.dvdR
+        ydot = -np.einsum("bij,bj->bi", _inverse(r.h_y), np.einsum("bkd,bd->bk", r.h_u, r.udot) + r.h_t)
+        r.sdot = ydot[:, 0]
+        r.lamdot = loads.rate if loads.mode == "stretch" else ydot[:, 1]
+        W = fl.local.W + self._gradient(g, False)[2]
+        r.book = np.stack([
+            np.pi * fl.lam * loads.p_i * r.sdot + fl.N * r.lamdot,
+            TWO_PI * np.einsum("bn,bn->b", omega, phi1 * gdot),
+            TWO_PI * np.einsum("bn,bn->b", omega, -self.M_h * gdot),
+            TWO_PI * np.einsum("bn,bn->b", omega, 3.0 * gdot / g * W),
+        ], axis=-1)
+        r.energy = TWO_PI * np.einsum("bn,bn->b", omega, W)
+        return r
 
     def fun(self, t, y):
         r = self.rates(y[:self.model.n_dof], t)

@@ -55,7 +55,9 @@ class History:
 
     ``R`` are the referential node radii, ``layers`` the layer names with their node slices.
     Segments (``segment`` per state) separate intervals between integrator restarts; dense
-    output interpolates within a segment only, never across a kink.
+    output interpolates within a segment only, never across a kink. A collocation integrator
+    records every stage of a step under one ``step`` number; dense output within such a step is
+    its collocation polynomial (the polynomial through the step's start and its stages).
     """
 
     def __init__(self, R, layers, slices, meta=None):
@@ -66,7 +68,7 @@ class History:
         self.meta = dict(meta or {})
         # one entry per state: appending is a single list operation, so the record stays consistent
         # even when it is read (and saved) from a signal handler in the middle of a run
-        self._entries: list[tuple[State, int]] = []
+        self._entries: list[tuple[State, int, int]] = []
         self._cache = {}
 
     # ---------------------------------------------------------------- building
@@ -74,10 +76,11 @@ class History:
     #: last step to its bound can be ~1e-15 long, which would make interpolation ill-conditioned
     MERGE_TOL = 1e-9
 
-    def append(self, state: State, segment: int):
-        entry = (state, int(segment))
+    def append(self, state: State, segment: int, step: int = -1):
+        """Append ``state``; ``step >= 0`` marks it a stage of that collocation step."""
+        entry = (state, int(segment), int(step))
         last = self._entries[-1] if self._entries else None
-        if (last is not None and last[1] == entry[1]
+        if (last is not None and last[1] == entry[1] and step < 0
                 and 0.0 <= state.t - last[0].t <= self.MERGE_TOL * max(1.0, abs(state.t))):
             self._entries[-1] = entry
         else:
@@ -92,11 +95,13 @@ class History:
         key = (name, len(entries), entries[-1][0].t if entries else None)
         if key not in self._cache:
             if name in QUANTITIES:
-                a = np.array([s.values[name] for s, _ in entries], dtype=float)
+                a = np.array([e[0].values[name] for e in entries], dtype=float)
             elif name.startswith("thickness:") and name[10:] in self.layers:
-                a = np.array([s.layer_thickness[name[10:]] for s, _ in entries], dtype=float)
+                a = np.array([e[0].layer_thickness[name[10:]] for e in entries], dtype=float)
             elif name == "segment":
-                a = np.array([seg for _, seg in entries], dtype=int)
+                a = np.array([e[1] for e in entries], dtype=int)
+            elif name == "step":
+                a = np.array([e[2] for e in entries], dtype=int)
             else:
                 raise KeyError(f"no quantity {name!r}; known: {sorted(QUANTITIES)} and "
                                f"{['thickness:' + n for n in self.layers]}")
@@ -116,8 +121,9 @@ class History:
         return self._entries[k][0]
 
     def at(self, t, name):
-        """``name`` at time ``t`` by cubic interpolation within the segment containing ``t``.
+        """``name`` at time ``t`` by interpolation within the segment containing ``t``.
 
+        Within a collocation step: the polynomial through the step's start and its stages. Else
         ``g`` uses the recorded ``gdot`` (cubic Hermite); other quantities, and ``g`` next to a
         restart (where ``gdot`` may jump), a cubic through neighbouring states of the same
         segment. Scalars come back as floats, fields as arrays.
@@ -131,6 +137,15 @@ class History:
             return float(value) if np.ndim(value) == 0 else np.array(value)
         k = int(np.searchsorted(times, t) - 1)
         values = self[name]
+        steps = self["step"]
+        if steps[k + 1] >= 0:
+            idx = np.flatnonzero(steps == steps[k + 1])
+            idx = np.concatenate([[idx[0] - 1], idx])
+            ts = times[idx]
+            diff = t - ts
+            basis = np.array([np.prod(np.delete(diff, a) / (ts[a] - np.delete(ts, a))) for a in range(len(ts))])
+            out = np.tensordot(basis, values[idx], axes=1)
+            return float(out) if np.ndim(out) == 0 else np.array(out)
         # the state at a restart ends one segment and starts the next: rates may jump there
         boundary = seg[k] != seg[k + 1]
         if name == "g" and not boundary:
@@ -155,6 +170,7 @@ class History:
         arrays = {k: self[k] for k in QUANTITIES}
         arrays.update({"thickness:" + n: self["thickness:" + n] for n in self.layers})
         arrays["segment"] = self["segment"]
+        arrays["step"] = self["step"]
         arrays["R"] = self.R
         header = {"layers": self.layers, "slices": [[s.start, s.stop] for s in self.slices],
                   "meta": self.meta}
@@ -170,9 +186,10 @@ class History:
                     header["meta"])
             columns = {k: np.array(data[k]) for k in QUANTITIES}
             thick = {n: np.array(data["thickness:" + n]) for n in h.layers}
+            steps = data["step"] if "step" in data else np.full(len(data["segment"]), -1)
             h._entries = [(State({k: (float(columns[k][i]) if columns[k].ndim == 1 else columns[k][i])
                                   for k in QUANTITIES}, {n: float(thick[n][i]) for n in h.layers}),
-                           int(seg)) for i, seg in enumerate(data["segment"])]
+                           int(seg), int(step)) for i, (seg, step) in enumerate(zip(data["segment"], steps))]
         return h
 
     def to_csv(self, path):

@@ -41,6 +41,36 @@ from .radial import RadialGrid
 TWO_PI = 2.0 * np.pi
 
 
+class Loads:
+    """The loads at a batch of times, as arrays (all under one axial mode)."""
+
+    def __init__(self, mode, p_i, dp_i, value, rate):
+        self.mode = mode
+        self.p_i, self.dp_i, self.value, self.rate = (np.asarray(a, dtype=float) for a in (p_i, dp_i, value, rate))
+
+    @classmethod
+    def of(cls, loads) -> Loads:
+        """From a list of :class:`Load`."""
+        loads = list(loads)
+        mode = loads[0].mode
+        if any(ld.mode != mode for ld in loads):
+            raise ValueError("a batch of loads must share one axial mode")
+        return cls(mode, *([getattr(ld, k) for ld in loads] for k in ("p_i", "dp_i", "value", "rate")))
+
+    @classmethod
+    def linear(cls, load: Load, dt) -> Loads:
+        """``load`` carried along its rates to the times ``t + dt`` (exact within one linear piece)."""
+        dt = np.asarray(dt, dtype=float)
+        return cls(load.mode, load.p_i + load.dp_i * dt, np.full(dt.shape, load.dp_i),
+                   load.value + load.rate * dt, np.full(dt.shape, load.rate))
+
+    def __len__(self):
+        return len(self.p_i)
+
+    def __getitem__(self, k) -> Load:
+        return Load(float(self.p_i[k]), float(self.dp_i[k]), self.mode, float(self.value[k]), float(self.rate[k]))
+
+
 def _take(obj, k):
     """Batch element ``k`` of a batched dataclass: every array is indexed on its first (batch) axis."""
     out = {}
@@ -182,7 +212,8 @@ class Model:
             n = s.stop - s.start
 
             def back(x):                                 # (..., B n) -> (B, ..., n)
-                return np.moveaxis(x.reshape(x.shape[:-1] + (B, n)), -2, 0)
+                lead = x.ndim - 1
+                return x.reshape(x.shape[:-1] + (B, n)).transpose((lead,) + tuple(range(lead)) + (lead + 1,))
 
             el = e[:, :, s].transpose(1, 0, 2).reshape(3, B * n)
             gs = g[:, s].reshape(B * n)
@@ -312,6 +343,74 @@ class Model:
         return out
 
     # ------------------------------------------------------------------ equilibrium
+    @staticmethod
+    def constraint(fl: Fields, loads: Loads):
+        """The equilibrium constraint ``h(g, y, t) = 0`` at a batch of fields, ``y = (s[, lam])``.
+
+        Returns ``h`` ``(B, ny)``, ``h_y`` ``(B, ny, ny)``, ``h_g`` per node ``(B, ny, N)``, the
+        explicit time rate ``h_t`` ``(B, ny)`` and the natural scales ``(B, ny)``.
+        """
+        B = len(loads.p_i)
+        pscale = np.abs(loads.p_i) + fl.P_scale
+        h1 = fl.P - loads.p_i
+        if loads.mode == "stretch":                # h = P(s, lam(t), g) - p_i(t)
+            return (h1[:, None], fl.P_y[:, None, :1], fl.P_g[:, None, :],
+                    (fl.P_y[:, 1] * loads.rate - loads.dp_i)[:, None], pscale[:, None])
+        if loads.mode == "force":
+            h2, J2, h2t = fl.N - loads.value, fl.N_y, -loads.rate
+        else:                                      # closed ends: N = F + pi r_i^2 p_i
+            h2 = fl.N - np.pi * fl.s * loads.p_i - loads.value
+            J2 = fl.N_y - np.stack([np.pi * loads.p_i, np.zeros(B)], -1)
+            h2t = -np.pi * fl.s * loads.dp_i - loads.rate
+        nscale = np.abs(loads.value) + np.abs(fl.N) + np.pi * fl.s * np.abs(loads.p_i) + 1e-300
+        return (np.stack([h1, h2], -1), np.stack([fl.P_y, J2], -2), np.stack([fl.P_g, fl.N_g], -2),
+                np.stack([-loads.dp_i, h2t], -1), np.stack([pscale, nscale], -1))
+
+    def solve_many(self, g, loads: Loads, growth, guess, tol=None, time=None) -> Fields:
+        """Equilibria of a batch of states ``g`` ``(B, N)`` under ``loads``, all from ``guess = (s, lam)``.
+
+        One batched Newton (as in :meth:`solve`); a state it cannot converge is solved alone by
+        :meth:`solve` (bracketing, limit points). Returns batched fields with derivatives in ``y``.
+        """
+        tol = tol or self.EQUILIBRIUM_TOL
+        B = len(loads.p_i)
+        stretch = loads.mode == "stretch"
+        x = np.full(B, math.log(guess[0]))
+        lam = loads.value.copy() if stretch else np.full(B, float(guess[1]))
+        done = np.zeros(B, dtype=bool)
+        with np.errstate(all="ignore"):
+            for _ in range(40):
+                try:
+                    fl = self.fields(g, np.exp(x), lam, growth, "y")
+                except FloatingPointError:
+                    break
+                h, J, _, _, scale = self.constraint(fl, loads)
+                done = done | np.all(np.abs(h) <= tol * scale, axis=1)
+                if done.all() or not np.all(np.isfinite(h)):
+                    break
+                if stretch:
+                    dx, dl = -h[:, 0] / (J[:, 0, 0] * fl.s), np.zeros(B)
+                else:
+                    a, b, c, d = J[:, 0, 0] * fl.s, J[:, 0, 1], J[:, 1, 0] * fl.s, J[:, 1, 1]
+                    det = a * d - b * c
+                    dx, dl = -(d * h[:, 0] - b * h[:, 1]) / det, -(a * h[:, 1] - c * h[:, 0]) / det
+                step = np.minimum(1.0, np.minimum(0.5 / np.maximum(np.abs(dx), 1e-300),
+                                                  0.2 * lam / np.maximum(np.abs(dl), 1e-300)))
+                step = np.where(done, 0.0, step)
+                done = done | ((np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam))   # converged to rounding
+                if not (np.all(np.isfinite(step * dx)) and np.all(np.isfinite(step * dl))):
+                    break
+                x, lam = x + step * dx, lam + step * dl
+                if np.any(lam <= 0):
+                    break
+        if done.all():
+            return fl
+        s = np.exp(x)
+        for k in np.flatnonzero(~done):
+            one = self.solve(g[k], loads[k], growth, guess, "y", time=None if time is None else time[k], tol=tol)
+            s[k], lam[k] = one.s, one.lam
+        return self.fields(g, s, lam, growth, "y")
+
     def residual(self, fl: Fields, load: Load):
         """Equilibrium residual ``h``, its Jacobian in the unknowns, and the natural scales."""
         pscale = abs(load.p_i) + fl.P_scale

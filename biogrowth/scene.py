@@ -189,7 +189,7 @@ class RunModel(_Strict):
                            Literal["auto"]] = Field(
         "auto", description="GLL nodes per layer, one count per layer, or 'auto': the fewest whose "
                             "spatial error is below rtol/10 (Simulation.choose_nodes)")
-    method: StrictStr = Field("BDF", description="time integrator: " + ", ".join(sorted(METHODS)))
+    method: StrictStr = Field("collocation", description="time integrator: " + ", ".join(sorted(METHODS)))
 
     @field_validator("method")
     @classmethod

@@ -1,11 +1,12 @@
 """The time-stepper: drives an :class:`Artery` under a :class:`Protocol` (MODEL.md §5-7).
 
-Before ``onset_time`` nothing grows (``g = 1``): the states are equilibria at the event times,
-no time integration. The homeostatic set point ``M_h(R) = M(R, t_h)`` is frozen at
-``homeostatic_time``. From onset the growth ODE (:mod:`biogrowth.evolution`) is integrated by
-an implicit, stiffly stable method (BDF by default) with the exact Jacobian and error control, restarted
-exactly at every event: protocol kinks, parameter steps, the switch to force control and the
-requested output times.
+Before ``onset_time`` nothing grows (``g = 1``): the states are equilibria at sample times
+(solved together, one batched Newton per interval), no time integration. The homeostatic set
+point ``M_h(R) = M(R, t_h)`` is frozen at ``homeostatic_time``. From onset the growth equation
+(:mod:`biogrowth.evolution`) is integrated by an implicit, stiffly stable method with error
+control -- by default Radau IIA collocation with the equilibrium as its algebraic constraint
+(:mod:`biogrowth.collocation`) -- restarted exactly at every event: protocol kinks, parameter
+steps, the switch to force control and the requested output times.
 """
 from __future__ import annotations
 
@@ -16,17 +17,20 @@ from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from .artery import Artery
 from .errors import BiogrowthError, InvalidInputError, SolverError, check_integer, check_number
+from .collocation import Collocation
 from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem
 from .history import History, State
-from .mechanics import TWO_PI, Model
+from .mechanics import TWO_PI, Loads, Model, _batch
 from .protocol import Protocol
 
-#: time integrators by name: scipy's OdeSolver classes (implicit ones get the exact Jacobian).
-#: BDF is the default: stiffly stable, and on the scene media-hgo-kg0.001 it delivers 0.1-0.3 x rtol in g
-#: over the whole history (Radau over-delivers, 0.01-0.04 x rtol, at 1.6-2.5x the cost); measured
-#: in docs/performance.md
-METHODS = {"Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23, "DOP853": DOP853}
-IMPLICIT = {"Radau", "BDF", "LSODA"}
+#: time integrators by name. "collocation" (the default) is biogrowth's own Radau IIA collocation of the
+#: growth DAE (stages and equilibrium in one Newton system, batched); the others are scipy's OdeSolver
+#: classes on the ODE with the equilibrium solved inside the right-hand side (implicit ones get the exact
+#: Jacobian). On media-hgo-kg0.001 the default delivers 0.08-0.3 x rtol in g over the transient at
+#: 5-16x less time than BDF (docs/performance.md)
+METHODS = {"collocation": Collocation, "Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23,
+           "DOP853": DOP853}
+IMPLICIT = {"collocation", "Radau", "BDF", "LSODA"}
 
 
 class Simulation:
@@ -41,7 +45,7 @@ class Simulation:
     """
 
     def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
-                 onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "BDF",
+                 onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "collocation",
                  output_times=(), pre_onset_samples: int = 10, end_time: float | None = None,
                  max_steps: int = 200_000):
         t_h = check_number(homeostatic_time, "homeostatic_time", ge=0)
@@ -90,8 +94,9 @@ class Simulation:
         self._solver = None
         self._system = None
         self._segment = 0
+        self._step_id = -1
         self._E0 = None
-        self._record_equilibrium(0.0, 0.0)
+        self._record_equilibria([0.0], 0.0)
 
     # ------------------------------------------------------------------ events and loads
     def events(self, t_end):
@@ -108,44 +113,59 @@ class Simulation:
         return lambda t: self.protocol.load(t, t_mid, self.N_frozen)
 
     # ------------------------------------------------------------------ recording
-    def _state(self, t, fl, load, gdot, energy, book):
-        """The :class:`State` at ``t`` from its fields; ``book`` are the bookkeeping integrals."""
+    def _states(self, times, fl, loads, gdot, energy, book):
+        """The :class:`State` at each of ``times`` from batched fields; ``book`` are the bookkeeping integrals."""
         m = self.model
         loc = fl.local
         r = fl.r
-        values = {
-            "t": t, "p_i": load.p_i, "r_i": float(r[0]), "r_o": float(r[-1]), "lam": fl.lam,
-            "N": fl.N, "thickness": float(r[-1] - r[0]), "energy": energy,
-            "g": fl.g.copy(), "gdot": gdot.copy(), "r": r.copy(), "sigma_rr": fl.sigma_rr.copy(),
-            "sigma_tt": fl.sigma_rr + loc.tau[0], "sigma_zz": fl.sigma_rr + loc.tau[1],
-            "sigma_tz": m.shear(fl), "p": fl.p.copy(), "M": fl.M.copy(),
-        }
-        for name, value in zip(BOOK_NAMES, book):
-            values[name] = float(value)
-        thick = {layer.name: float(r[s.stop - 1] - r[s.start]) for layer, s in zip(self.artery, m.grid.slices)}
-        bad = [] if np.isfinite(sum(float(np.sum(v)) for v in values.values())) else [
-            key for key, v in values.items() if not np.all(np.isfinite(v))]
-        if bad:
-            raise SolverError(f"non-finite {', '.join(bad)} at t = {t:g}; the history up to the last "
-                              f"good state is kept", time=t, history=self.history)
-        return State(values, thick)
+        shear = m.shear(fl)
+        finite = np.isfinite(np.sum(r, 1) + fl.sigma_rr.sum(1) + loc.tau.sum((1, 2)) + shear.sum(1) + fl.p.sum(1)
+                             + fl.M.sum(1) + gdot.sum(1) + fl.g.sum(1) + fl.N + fl.lam + np.asarray(energy)
+                             + np.sum(book, 1))
+        out = []
+        for k, t in enumerate(times):
+            values = {
+                "t": float(t), "p_i": float(loads.p_i[k]), "r_i": float(r[k, 0]), "r_o": float(r[k, -1]),
+                "lam": float(fl.lam[k]), "N": float(fl.N[k]), "thickness": float(r[k, -1] - r[k, 0]),
+                "energy": float(energy[k]),
+                "g": fl.g[k].copy(), "gdot": gdot[k].copy(), "r": r[k].copy(), "sigma_rr": fl.sigma_rr[k].copy(),
+                "sigma_tt": fl.sigma_rr[k] + loc.tau[k, 0], "sigma_zz": fl.sigma_rr[k] + loc.tau[k, 1],
+                "sigma_tz": shear[k], "p": fl.p[k].copy(), "M": fl.M[k].copy(),
+            }
+            for name, value in zip(BOOK_NAMES, book[k]):
+                values[name] = float(value)
+            thick = {layer.name: float(r[k, s.stop - 1] - r[k, s.start]) for layer, s in zip(self.artery, m.grid.slices)}
+            if not finite[k]:
+                bad = [key for key, v in values.items() if not np.all(np.isfinite(v))]
+                raise SolverError(f"non-finite {', '.join(bad)} at t = {t:g}; the history up to the last "
+                                  f"good state is kept", time=t, history=self.history)
+            out.append(State(values, thick))
+        return out
 
-    def _record_equilibrium(self, t, t_mid):
-        """Equilibrium at ``t`` with ``g`` as it is (no growth before onset)."""
+    def _state(self, t, fl, load, gdot, energy, book):
+        """The :class:`State` at ``t`` from the fields of one state."""
+        return self._states([t], _batch(fl), Loads.of([load]), gdot[None], [energy], np.asarray(book)[None])[0]
+
+    def _record_equilibria(self, times, t_mid):
+        """Equilibria at ``times`` (one batched solve) with ``g`` as it is (no growth before onset)."""
         m = self.model
-        load = self._load_at(t_mid)(t)
-        g = self.u[m.dof]
-        fl = m.solve(g, load, self._laws(t_mid), self.guess, "y", time=t)
-        self.guess = (fl.s, fl.lam)
-        energy = TWO_PI * float(m.grid.w @ (fl.local.W * fl.dvdR))
+        loads = Loads.of([self._load_at(t_mid)(t) for t in times])
+        g = np.repeat(self.u[m.dof][None], len(times), axis=0)
+        fl = m.solve_many(g, loads, self._laws(t_mid), self.guess, time=list(times))
+        energy = TWO_PI * np.einsum("n,bn->b", m.grid.w, fl.local.W * fl.dvdR)
         if self._E0 is None:
-            self._E0 = energy
-        self.t = t
-        self.q[0] = energy - self._E0      # elastic loading: the external work is the energy stored
-        state = self._state(t, fl, load, np.zeros(m.grid.size), energy, self.q)
-        self.history.append(state, self._segment)
-        self._on_event(t, fl)
-        return state
+            self._E0 = energy[0]
+        book = np.zeros((len(times), N_BOOK))
+        book[:, 0] = energy - self._E0       # elastic loading: the external work is the energy stored
+        states = self._states(times, fl, loads, np.zeros_like(g), energy, book)
+        for state in states:
+            self.history.append(state, self._segment)
+        last = fl.take(len(times) - 1)
+        self.guess = (last.s, last.lam)
+        self.t = float(times[-1])
+        self.q = book[-1].copy()
+        self._on_event(self.t, last)
+        return states[-1]
 
     def _on_event(self, t, fl):
         if t == self.homeostatic_time and self.M_h is None:
@@ -163,14 +183,13 @@ class Simulation:
         try:
             events = self.events(t_end)
             t_next = next(t for t in events if t > self.t)
-            if self.t < self.onset_time:
+            if self.t < self.onset_time:          # equilibria only, all samples of the interval at once
                 t_prev = max(t for t in events if t <= self.t)
-                dt = (t_next - t_prev) / max(1, self.pre_onset_samples)
-                k = np.floor((self.t - t_prev) / dt + 1e-9) + 1
-                target = t_next if k >= self.pre_onset_samples else t_prev + k * dt
-                if self.t == t_prev:
-                    self._segment += 1
-                state = self._record_equilibrium(target, 0.5 * (t_prev + t_next))
+                k = max(1, self.pre_onset_samples)
+                times = [t for t in t_prev + (t_next - t_prev) * np.arange(1, k + 1) / k if t > self.t]
+                times[-1] = t_next
+                self._segment += 1
+                state = self._record_equilibria(times, 0.5 * (t_prev + t_next))
             else:
                 state = self._integrate_step(t_next)
         except BiogrowthError as err:
@@ -191,12 +210,10 @@ class Simulation:
 
     def _integrate_step(self, t_next):
         m, n = self.model, self.model.n_dof
+        if self.method == "collocation":
+            return self._collocation_step(t_next)
         if self._solver is None:
-            if self.M_h is None:
-                raise InvalidInputError("the homeostatic set point is not known: homeostatic_time was not reached")
-            t_mid = 0.5 * (self.t + t_next)
-            self._system = GrowthSystem(m, self._laws(t_mid), self._load_at(t_mid), self.M_h, self.guess,
-                                        tol=min(1e-10, max(1e-14, 1e-3 * self.rtol)))
+            self._system = self._growth_system(t_next)
             y0 = np.concatenate([self.u, self.q])
             escale = max(abs(self.history["energy"][-1]), 1e-30)
             atol = np.concatenate([np.full(n, self.rtol), np.full(N_BOOK, 1e-3 * self.rtol * escale)])
@@ -208,13 +225,13 @@ class Simulation:
         solver = self._solver
         if self.steps >= self.max_steps:
             raise SolverError(f"the step limit max_steps = {self.max_steps} was reached at t = {self.t:g} "
-                              f"({self.method}); the problem is stiff for this method: use method='BDF' "
-                              f"or 'Radau'", time=self.t, history=self.history)
+                              f"({self.method}); the problem is stiff for this method: use method='collocation' "
+                              f"(the default), 'BDF' or 'Radau'", time=self.t, history=self.history)
         message = solver.step()
         if solver.status == "failed":
             self._solver = None
             raise SolverError(f"time integration failed at t = {solver.t:g}: {message}; the history up "
-                              f"to there is kept (try a smaller rtol or an implicit method: 'BDF', 'Radau')",
+                              f"to there is kept (try a smaller rtol or an implicit method: 'collocation', 'BDF', 'Radau')",
                               time=solver.t, history=self.history)
         self.t = float(solver.t)
         self.u = solver.y[:n].copy()
@@ -228,6 +245,42 @@ class Simulation:
             self.t = t_next
             self._on_event(t_next, rates.fields)
         return state
+
+    def _growth_system(self, t_next):
+        """The growth equation on the interval from the current time to the event ``t_next``."""
+        if self.M_h is None:
+            raise InvalidInputError("the homeostatic set point is not known: homeostatic_time was not reached")
+        t_mid = 0.5 * (self.t + t_next)
+        return GrowthSystem(self.model, self._laws(t_mid), self._load_at(t_mid), self.M_h, self.guess,
+                            tol=min(1e-10, max(1e-14, 1e-3 * self.rtol)))
+
+    def _collocation_step(self, t_next):
+        """One step of :class:`Collocation`: all its stages are recorded (its polynomial is the dense output)."""
+        if self._solver is None:
+            self._system = system = self._growth_system(t_next)
+            fl, load = system.equilibrium(self.u, self.t)
+            self._solver = Collocation(system, self.t, self.u, system.unknowns(fl, load.mode), self.q, t_next,
+                                       self.rtol)
+            self._segment += 1
+        solver = self._solver
+        if self.steps >= self.max_steps:
+            raise SolverError(f"the step limit max_steps = {self.max_steps} was reached at t = {self.t:g} "
+                              f"({self.method})", time=self.t, history=self.history)
+        step = solver.step()
+        rates = step.rates
+        loads = self._system.loads(step.times)
+        states = self._states(step.times, rates.fields, loads, rates.gdot, rates.energy, step.q)
+        self._step_id += 1
+        for state in states:
+            self.history.append(state, self._segment, self._step_id)
+        self.t, self.u, self.q = solver.t, solver.u.copy(), solver.q.copy()
+        last = rates.fields.take(len(step.times) - 1)
+        self.guess = (last.s, last.lam)
+        if solver.status == "finished":
+            self._solver = None
+            self.t = t_next
+            self._on_event(t_next, last)
+        return states[-1]
 
     def advance(self, t):
         """Integrate exactly to ``t`` (an event is placed there); returns the state at ``t``."""

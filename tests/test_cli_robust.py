@@ -253,6 +253,27 @@ def test_terminated_part_way_leaves_only_complete_files(tmp_path, base_yaml):
     assert names == set(cli.PARTIAL)
 
 
+def test_terminated_while_solving_exits_130_with_the_history_so_far(tmp_path):
+    """A run slow on purpose (RK45 on the stiff gradient scene: thousands of steps): SIGTERM mid-solve."""
+    out = tmp_path / "out"
+    scene = tmp_path / "slow.yaml"
+    slow = bg.load_scene("fig7-gradient").to_dict()
+    slow["run"].update(method="RK45", rtol=1e-9, nodes_per_layer=32)
+    write_scene(scene, slow)
+    proc = start_cli("run", scene, "--out", out)
+    try:
+        assert wait_until(lambda: (out / "summary.json").parent.exists())
+        time.sleep(4.0)                                                      # imports done, solving
+        proc.send_signal(signal.SIGTERM)
+        _, stderr = proc.communicate(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 130, stderr
+    assert one_line(stderr).startswith("biogrowth: terminated; the history up to t = ")
+    assert assert_complete(out) == set(cli.PARTIAL) and hidden(out) == []
+    assert bg.History.load(out / "history-partial.npz").t[-1] < 20.0
+
+
 @pytest.mark.parametrize("moment", ["history.npz written", "growth.png being written"])
 def test_killed_hard_leaves_only_complete_visible_files(tmp_path, base_yaml, moment):
     """SIGKILL (no clean-up possible) while outputs are being written: what is visible is complete."""

@@ -375,12 +375,12 @@ def test_an_interrupted_run_keeps_its_history():
 
     def stop(sim):
         calls.append(sim.t)
-        if len(calls) == 6:
+        if len(calls) == 4:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt) as info:
         execute(copy.deepcopy(BASE), progress=stop)
-    assert len(info.value.history) >= 6 and info.value.history.t[-1] == calls[-1]
+    assert len(info.value.history) >= 4 and info.value.history.t[-1] == calls[-1]
 
 
 def test_run_errors_carry_the_time_and_history_through_execute():

@@ -84,7 +84,8 @@ FIELD_NOTES = {
     ("RunModel", "rtol"): "Relative accuracy asked of the time integration.",
     ("RunModel", "nodes_per_layer"): "Gauss-Lobatto-Legendre nodes per layer: one number for every layer, "
                                      "or a list with one per layer.",
-    ("RunModel", "method"): "Time integrator (scipy's); the implicit ones (Radau, BDF, LSODA) get the "
+    ("RunModel", "method"): "Time integrator: `collocation` (default; Radau IIA collocation of growth and "
+                            "equilibrium together, order 2s-1) or one of scipy's; the implicit ones get the "
                             "exact Jacobian.",
 }
 

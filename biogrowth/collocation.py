@@ -1,0 +1,254 @@
+"""Radau IIA collocation of the growth equation, with the equilibrium as its algebraic constraint.
+
+The semi-discrete growth problem (MODEL.md §5-7, :mod:`biogrowth.evolution`) is an index-1 DAE
+in the degrees of freedom ``u`` of ``g`` and the equilibrium unknowns ``y = (s[, lam])``::
+
+    u' = f(u, y, t),        0 = h(u, y, t).
+
+A step of length ``h`` is the collocation polynomial of degree ``s`` through ``(t0, u0)`` and
+the ``s`` Radau IIA nodes ``t0 + c_i h`` (order ``2s - 1`` at the step end, stage order ``s``;
+L-stable and stiffly accurate, so the stiff gradient term costs no stability)::
+
+    U_i = u0 + h sum_j a_ij f(U_j, Y_j, t_j),        h(U_i, Y_i, t_i) = 0.
+
+Stages and equilibria are solved together by one simplified Newton iteration, each iteration
+one batched evaluation of all stages (:meth:`GrowthSystem.evaluate`), no Newton inside the
+right-hand side. Eliminating the constraint to first order at every stage gives::
+
+    (I - h A (x) J) dZ = -(Z - h A F~),     F~_i = f_i - f_y,i h_y,i^-1 h_i,
+    dY_i = -h_y,i^-1 (h_i + h_u,i dZ_i),
+
+with ``Z_i = U_i - u0`` and ``J`` the Jacobian of ``f`` along the constraint (exact, from a
+recent state; Newton only needs it approximately). The error of a step is estimated by the
+spectral tail of its polynomial: its highest Legendre coefficient on the step, relative to
+``rtol |u| + atol``. The polynomial itself is the dense output (:meth:`History.at`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import lru_cache
+
+import numpy as np
+from numpy.polynomial import legendre as L
+from scipy.linalg import lu_factor, lu_solve
+
+from .errors import BiogrowthError, SolverError, one_line
+from .evolution import GrowthSystem, Rates, _inverse
+
+
+@lru_cache(maxsize=None)
+def radau_iia(s: int):
+    """Nodes ``c``, matrix ``A`` of the ``s``-stage Radau IIA method, and its Legendre transform.
+
+    ``c`` are the roots of ``P_s(2t-1) - P_{s-1}(2t-1)`` (``c_s = 1``), ``A_ij = Int_0^{c_i} l_j``
+    for the Lagrange basis ``l_j`` on ``c``; ``legendre @ [u0, U_1..U_s]`` are the Legendre
+    coefficients (degree 0..s) of the polynomial through ``(0, u0), (c_i, U_i)`` on [0, 1].
+    """
+    coef = np.zeros(s + 1)
+    coef[s], coef[s - 1] = 1.0, -1.0
+    x = np.sort(np.real(L.legroots(coef)))
+    c = 0.5 * (x + 1.0)
+    c[-1] = 1.0
+    eye = np.eye(s)
+    V = L.legvander(2 * c - 1, s - 1)
+    Vint = np.stack([0.5 * L.legval(2 * c - 1, L.legint(eye[k], lbnd=-1.0)) for k in range(s)], axis=1)
+    A = Vint @ np.linalg.inv(V)
+    legendre = np.linalg.inv(L.legvander(2 * np.concatenate([[0.0], c]) - 1, s))
+    for a in (c, A, legendre):
+        a.setflags(write=False)
+    return c, A, legendre
+
+
+def lagrange(nodes, x):
+    """Values at ``x`` of the Lagrange basis on ``nodes``: shape ``(len(x), len(nodes))``."""
+    nodes, x = np.asarray(nodes, dtype=float), np.atleast_1d(np.asarray(x, dtype=float))
+    diff = x[:, None] - nodes[None, :]
+    out = np.ones((len(x), len(nodes)))
+    for j in range(len(nodes)):
+        others = np.delete(np.arange(len(nodes)), j)
+        out[:, j] = np.prod(diff[:, others] / (nodes[j] - nodes[others]), axis=1)
+    return out
+
+
+def default_stages(rtol: float) -> int:
+    """Stages for a tolerance: order ``2s - 1`` grows with the digits asked for."""
+    return int(np.clip(np.ceil(-np.log10(rtol) / 2) + 2, 4, 9))
+
+
+@dataclass
+class Step:
+    """One accepted step: the stage times (the last is the step end), the states there, the bookkeeping."""
+
+    times: np.ndarray       # (s,)
+    U: np.ndarray           # (s, n_dof)
+    Y: np.ndarray           # (s, ny)
+    q: np.ndarray           # (s, 4)
+    rates: Rates            # batched over the stages (fields, gdot, energy, ...)
+
+
+class Collocation:
+    """Adaptive Radau IIA collocation from ``(t0, u0, y0, q0)`` to ``t_bound`` (see the module docstring).
+
+    ``y0`` must be in equilibrium with ``u0`` (as the simulation's states are). ``step()``
+    returns the next accepted :class:`Step`; ``status`` becomes ``"finished"`` at ``t_bound``.
+    """
+
+    #: Newton stops when its estimated remaining error is below this fraction of the tolerance
+    NEWTON_TOL = 0.01
+    MAX_NEWTON = 8
+
+    def __init__(self, system: GrowthSystem, t0, u0, y0, q0, t_bound, rtol, stages=None, eq_tol=None):
+        self.system = system
+        self.t, self.t_bound = float(t0), float(t_bound)
+        self.u, self.y, self.q = np.array(u0, dtype=float), np.array(y0, dtype=float), np.array(q0, dtype=float)
+        self.rtol = float(rtol)
+        self.atol = self.rtol                      # g is of order one
+        self.stages = default_stages(rtol) if stages is None else int(stages)
+        self.c, self.A, self.legendre = radau_iia(self.stages)
+        self.eq_tol = eq_tol if eq_tol is not None else min(1e-10, max(1e-14, 1e-3 * self.rtol))
+        self.status = "running"
+        self.newton_iterations = 0
+        self.rejected = 0
+        start = self._jacobian_at(self.t, self.u, self.y)
+        udot = start.udot[0]
+        self._ydot = np.concatenate([[start.sdot[0]], [] if len(self.y) == 1 else [start.lamdot[0]]])
+        self._udot = udot
+        self._prev = None                          # (h, nodes values of u and y) of the last step
+        self._rate = None                          # Newton's contraction rate in the last step
+        # first step: h^s |u''| ~ 1e-2 tolerance, and no more than the time to change u by rtol^(1/s)
+        scale = self.atol + self.rtol * np.abs(self.u)
+        speed = np.max(np.abs(udot) / np.abs(self.u))
+        curvature = np.max(np.abs(self.J @ udot) / scale)
+        span = self.t_bound - self.t
+        self.h = min(span, np.inf if speed == 0 else self.rtol ** (1.0 / self.stages) / speed,
+                     np.inf if curvature == 0 else (1e-2 / curvature) ** (1.0 / self.stages))
+
+    def _jacobian_at(self, t, u, y):
+        r = self.system.evaluate(u[None], y[None], [t], jac=True)
+        if not np.all(np.isfinite(r.jac)):
+            raise SolverError(f"the growth Jacobian is not finite at t = {t:g} (a law overflowed: check its "
+                              f"parameters, k2 especially)", time=t)
+        self.J = r.jac[0]
+        self._lu = None
+        return r
+
+    # ------------------------------------------------------------------ one step
+    def _predict(self, h):
+        c = self.c
+        if self._prev is None:
+            Z = (c * h)[:, None] * self._udot[None, :]
+            Y = self.y[None, :] + (c * h)[:, None] * self._ydot[None, :]
+            return Z, Y
+        h0, Uall, Yall = self._prev
+        basis = lagrange(np.concatenate([[0.0], c]), 1.0 + c * h / h0)
+        return basis @ Uall - self.u[None, :], basis @ Yall
+
+    def _newton(self, h):
+        """Stages ``(Z, Y)`` and their rates for a step ``h``, or None if Newton does not converge."""
+        s, n = self.stages, len(self.u)
+        times = self.t + self.c * h
+        Z, Y = self._predict(h)
+        if self._lu is None or self._lu[0] != h:
+            self._lu = (h, lu_factor(np.eye(s * n) - h * np.kron(self.A, self.J), check_finite=False))
+        lu = self._lu[1]
+        scale = self.atol + self.rtol * np.abs(self.u)
+        eta, norm_prev, theta = None, None, None
+        rate = self._rate
+        for it in range(self.MAX_NEWTON + 1):
+            try:
+                with np.errstate(all="ignore"):
+                    r = self.system.evaluate(self.u[None, :] + Z, Y, times, complete=False)
+            except (FloatingPointError, BiogrowthError) as err:
+                self._why = f"no state was found there ({one_line(err) or type(err).__name__})"
+                return None
+            self.newton_iterations += 1
+            balanced = np.all(np.abs(r.h) <= self.eq_tol * r.h_scale)
+            if eta is not None and eta <= self.NEWTON_TOL and balanced:
+                self._rate = theta if it > 1 else rate
+                return Z, Y, r, it
+            if it == self.MAX_NEWTON:
+                return None
+            h_inv = _inverse(r.h_y)
+            corr = np.einsum("bij,bj->bi", h_inv, r.h)
+            Ft = r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)
+            rhs = -(Z - h * (self.A @ Ft)).ravel()
+            if not np.all(np.isfinite(rhs)):
+                self._why = "the growth rates are not finite there (a law overflowed: check its parameters)"
+                return None
+            dZ = lu_solve(lu, rhs, check_finite=False).reshape(s, n)
+            dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ)))
+            if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
+                return None
+            norm = float(np.max(np.abs(dZ) / scale))
+            if norm_prev is not None:
+                theta = norm / norm_prev
+                if theta >= 0.99:                  # diverging: a smaller step (or a fresh Jacobian)
+                    return None
+                eta = theta / (1.0 - theta) * norm
+            else:                                  # first iteration: the last step's contraction rate
+                eta = rate / (1.0 - rate) * norm if rate is not None else None
+            norm_prev = norm
+            Z, Y = Z + dZ, Y + dY
+            if np.any(Y[:, 0] <= 0) or (Y.shape[1] > 1 and np.any(Y[:, 1] <= 0)):
+                return None
+        return None
+
+    def error(self, U):
+        """Estimated error of the step's polynomial, relative to the tolerance (max over the dofs).
+
+        The Legendre coefficients ``a_k`` of the polynomial decay geometrically when the step
+        resolves the solution; the error of the degree-``s`` polynomial is then about the next
+        one: the envelope ``max(|a_s|, |a_{s-1}| rho)`` times the decay rate per degree
+        ``rho = sqrt(max(|a_s|, |a_{s-1}|) / max(|a_{s-2}|, |a_{s-3}|))`` (from pairs, so that
+        odd/even alternation does not fool it), capped at one.
+        """
+        a = np.abs(self.legendre @ np.vstack([self.u[None, :], U]))
+        s = self.stages
+        rho = np.sqrt(np.maximum(a[s], a[s - 1]) / np.maximum(np.maximum(a[s - 2], a[s - 3]), 1e-300))
+        rho = np.minimum(rho, 1.0)
+        est = np.maximum(a[s], a[s - 1] * rho) * rho
+        return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(U[-1])))))
+
+    def step(self) -> Step:
+        """Take one accepted step (shrinking it until Newton converges and the error is below ``rtol``)."""
+        if self.status != "running":
+            raise RuntimeError("the collocation has reached t_bound")
+        fresh = False
+        while True:
+            span = self.t_bound - self.t
+            h = span if self.t + 1.25 * self.h >= self.t_bound else self.h
+            if h <= 1e-12 * max(1.0, abs(self.t)):
+                raise SolverError(f"the step size fell below {h:.3g} at t = {self.t:g}: the growth equation "
+                                  f"cannot be integrated beyond here: {self._why}; check the loads for an "
+                                  f"equilibrium past a limit point, or the growth parameters", time=self.t)
+            self._why = "Newton's iteration for the stages did not converge"
+            out = self._newton(h)
+            if out is None:
+                self.rejected += 1
+                if not fresh:                      # first a fresh Jacobian, then smaller steps
+                    self._jacobian_at(self.t, self.u, self.y)
+                    fresh = True
+                else:
+                    self.h = 0.25 * h
+                continue
+            Z, Y, r, iterations = out
+            U = self.u[None, :] + Z
+            err = self.error(U)
+            factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / self.stages)))
+            if err > 1.0:
+                self.rejected += 1
+                self.h = h * min(factor, 0.9)
+                continue
+            break
+        self.system.complete(r, self.system.loads(self.t + self.c * h))
+        q = self.q[None, :] + h * (self.A @ r.book)
+        self._prev = (h, np.vstack([self.u[None, :], U]), np.vstack([self.y[None, :], Y]))
+        step = Step(times=self.t + self.c * h, U=U, Y=Y, q=q, rates=r)
+        step.times[-1] = self.t + h if h != span else self.t_bound
+        self.t, self.u, self.y, self.q = float(step.times[-1]), U[-1].copy(), Y[-1].copy(), q[-1].copy()
+        self.h = h * factor
+        if self.t >= self.t_bound:
+            self.status = "finished"
+        elif iterations > 3:                       # slow convergence: the Jacobian has aged
+            self._jacobian_at(self.t, self.u, self.y)
+        return step
