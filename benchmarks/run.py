@@ -240,6 +240,9 @@ def main(argv=None):
     ap.add_argument("--rtols", type=float, nargs="*", default=None, help="override the rtol grid")
     ap.add_argument("--nodes", type=int, nargs="*", default=None, help="override the nodes-per-layer grid")
     ap.add_argument("--no-baseline", action="store_true", help="skip the baseline cases")
+    ap.add_argument("--methods", nargs="*", default=None, help=f"biogrowth methods (default: all, {METHODS})")
+    ap.add_argument("--base-n", type=int, nargs="*", default=None, help="override the baseline's grid sizes")
+    ap.add_argument("--base-rtols", type=float, nargs="*", default=None, help="override the baseline's rtols")
     ap.add_argument("--tag", default=None, help="suffix of the result files (default: none, or _quick)")
     ap.add_argument("--plot-only", action="store_true", help="redraw the figures from benchmarks/results/*.csv")
     a = ap.parse_args(argv)
@@ -259,10 +262,12 @@ def main(argv=None):
     scenes = a.scenes or scenes
     rtols = a.rtols or rtols
     nodes = a.nodes or nodes
+    base_n, base_rtols = a.base_n or base_n, a.base_rtols or base_rtols
+    methods = a.methods or METHODS
     t_start = time.perf_counter()
     cases = []
     for scene in scenes:
-        for m in METHODS:
+        for m in methods:
             for rtol in rtols:
                 for n in nodes:
                     cases.append((scene, m, rtol, n, a.repeats, a.cap, a.max_steps))

@@ -91,13 +91,16 @@ class Collocation:
 
     ``y0`` must be in equilibrium with ``u0`` (as the simulation's states are). ``step()``
     returns the next accepted :class:`Step`; ``status`` becomes ``"finished"`` at ``t_bound``.
+    ``stages`` defaults to :func:`default_stages` of ``rtol``; ``fixed_step`` switches the error
+    control off (steps of that length; ``rtol`` then sets only Newton's tolerances).
     """
 
     #: Newton stops when its estimated remaining error is below this fraction of the tolerance
     NEWTON_TOL = 0.01
-    MAX_NEWTON = 8
+    MAX_NEWTON = 12
 
-    def __init__(self, system: GrowthSystem, t0, u0, y0, q0, t_bound, rtol, stages=None, eq_tol=None):
+    def __init__(self, system: GrowthSystem, t0, u0, y0, q0, t_bound, rtol, stages=None, eq_tol=None,
+                 fixed_step=None):
         self.system = system
         self.t, self.t_bound = float(t0), float(t_bound)
         self.u, self.y, self.q = np.array(u0, dtype=float), np.array(y0, dtype=float), np.array(q0, dtype=float)
@@ -105,8 +108,11 @@ class Collocation:
         self.atol = self.rtol                      # g is of order one
         self.stages = default_stages(rtol) if stages is None else int(stages)
         self.c, self.A, self.legendre = radau_iia(self.stages)
-        self.eq_tol = eq_tol if eq_tol is not None else min(1e-10, max(1e-14, 1e-3 * self.rtol))
+        self.eq_tol = eq_tol if eq_tol is not None else min(1e-10, max(1e-13, 1e-3 * self.rtol))
+        # Newton's tolerance, as a fraction of rtol; never below rounding (as in Hairer's RADAU)
+        self.newton_tol = max(self.NEWTON_TOL, 10 * np.finfo(float).eps / self.rtol)
         self.status = "running"
+        self.fixed_step = None if fixed_step is None else float(fixed_step)
         self.newton_iterations = 0
         self.rejected = 0
         start = self._jacobian_at(self.t, self.u, self.y)
@@ -163,7 +169,7 @@ class Collocation:
                 return None
             self.newton_iterations += 1
             balanced = np.all(np.abs(r.h) <= self.eq_tol * r.h_scale)
-            if eta is not None and eta <= self.NEWTON_TOL and balanced:
+            if eta is not None and eta <= self.newton_tol and balanced:
                 self._rate = theta if it > 1 else rate
                 return Z, Y, r, it
             if it == self.MAX_NEWTON:
@@ -216,13 +222,18 @@ class Collocation:
         fresh = False
         while True:
             span = self.t_bound - self.t
-            h = span if self.t + 1.25 * self.h >= self.t_bound else self.h
+            if self.fixed_step is not None:
+                h = span if self.t + self.fixed_step * (1 + 1e-9) >= self.t_bound else self.fixed_step
+            else:
+                h = span if self.t + 1.25 * self.h >= self.t_bound else self.h
             if h <= 1e-12 * max(1.0, abs(self.t)):
                 raise SolverError(f"the step size fell below {h:.3g} at t = {self.t:g}: the growth equation "
                                   f"cannot be integrated beyond here: {self._why}; check the loads for an "
                                   f"equilibrium past a limit point, or the growth parameters", time=self.t)
             self._why = "Newton's iteration for the stages did not converge"
             out = self._newton(h)
+            if out is None and self.fixed_step is not None and fresh:
+                raise SolverError(f"the collocation step {h:g} from t = {self.t:g} failed: {self._why}", time=self.t)
             if out is None:
                 self.rejected += 1
                 if not fresh:                      # first a fresh Jacobian, then smaller steps
@@ -233,7 +244,7 @@ class Collocation:
                 continue
             Z, Y, r, iterations = out
             U = self.u[None, :] + Z
-            err = self.error(U)
+            err = 0.0 if self.fixed_step is not None else self.error(U)
             factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / self.stages)))
             if err > 1.0:
                 self.rejected += 1

@@ -16,9 +16,11 @@ def simulation(name, method, rtol, nodes, max_steps=200_000):
 def test_default_method_is_stable_on_the_stiff_gradient_scene_where_explicit_ones_stall():
     """kappa_hat > 0 on a fine grid: stiffness grows like n^4; RK45 needs thousands of steps."""
     t_end = 10.5
-    sim = simulation("fig7-gradient", "BDF", 1e-6, 24, max_steps=400)
-    h = sim.run(t_end)
-    assert h.t[-1] == t_end and np.all(np.isfinite(h["g"]))
+    default = bg.Simulation.__init__.__kwdefaults__["method"]
+    for method in (default, "BDF"):
+        sim = simulation("fig7-gradient", method, 1e-6, 24, max_steps=400)
+        h = sim.run(t_end)
+        assert h.t[-1] == t_end and np.all(np.isfinite(h["g"])) and sim.steps < 100, (method, sim.steps)
     explicit = simulation("fig7-gradient", "RK45", 1e-6, 24, max_steps=400)
     with pytest.raises(bg.SolverError, match="max_steps") as info:
         explicit.run(t_end)

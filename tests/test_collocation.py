@@ -1,0 +1,115 @@
+"""The default time integrator, Radau IIA collocation of growth and equilibrium together
+(biogrowth.collocation): its coefficients, its order on the real problem, its dense output."""
+import numpy as np
+import pytest
+
+import biogrowth as bg
+from biogrowth.collocation import Collocation, lagrange, radau_iia
+from biogrowth.scene import load_scene
+
+T0, T1 = 10.5, 12.5          # past the fast initial layer of the transient (onset at 10): the smooth regime
+
+
+@pytest.mark.parametrize("s", range(1, 10))
+def test_radau_iia_coefficients_meet_the_order_conditions(s):
+    """Stage order s (A integrates degree s-1 exactly), quadrature order 2s-1 (b = last row of A),
+    c_s = 1, and the Legendre transform inverts the interpolation."""
+    c, A, legendre = radau_iia(s)
+    assert c[-1] == 1.0 and np.all(np.diff(c) > 0) and c[0] > 0
+    for k in range(s):
+        np.testing.assert_allclose(A @ c ** k, c ** (k + 1) / (k + 1), rtol=0, atol=1e-13)
+    b = A[-1]
+    for k in range(2 * s - 1):
+        assert abs(b @ c ** k - 1 / (k + 1)) < 1e-13, k
+    assert abs(b @ c ** (2 * s - 1) - 1 / (2 * s)) > 1e-11          # and no more than 2s - 1 (>= 9e-11 at s = 9)
+    nodes = np.concatenate([[0.0], c])
+    x = np.linspace(0, 1, 7)
+    values = np.cos(3 * nodes)
+    from numpy.polynomial import legendre as L
+    np.testing.assert_allclose(L.legval(2 * x - 1, legendre @ values), lagrange(nodes, x) @ values, atol=1e-12)
+
+
+def start(scene="media-hgo-kg0.001", nodes=8):
+    sc = load_scene(scene)
+    sim = bg.Simulation(sc.artery, sc.protocol, homeostatic_time=5.0, onset_time=10.0, nodes_per_layer=nodes,
+                        rtol=1e-11)
+    sim.advance(T0)
+    return sim
+
+
+def integrate(sim, t_end, **kw):
+    system = sim._growth_system(t_end)
+    fl, load = system.equilibrium(sim.u, sim.t)
+    col = Collocation(system, sim.t, sim.u, system.unknowns(fl, load.mode), sim.q, t_end, **kw)
+    steps = []
+    while col.status == "running":
+        steps.append(col.step())
+    return col, steps
+
+
+@pytest.fixture(scope="module")
+def onset():
+    return start()
+
+
+@pytest.fixture(scope="module")
+def reference(onset):
+    col, _ = integrate(onset, T1, rtol=1e-11, stages=7)
+    return col.u
+
+
+@pytest.mark.parametrize("s", [2, 3])
+def test_fixed_steps_converge_at_order_2s_minus_1(onset, reference, s):
+    """On the paper scene's transient: halving the step divides the end error by ~2^(2s-1)."""
+    errors = []
+    for h in (0.5, 0.25, 0.125):
+        col, _ = integrate(onset, T1, rtol=1e-11, stages=s, fixed_step=h)
+        errors.append(np.max(np.abs(col.u - reference)))
+    orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
+    assert np.all(np.abs(orders - (2 * s - 1)) < 0.6), (errors, orders)
+
+
+def test_stage_order_governs_the_dense_output(onset):
+    """Between the nodes the collocation polynomial (the dense output) is accurate to order s + 1."""
+    errors = []
+    s = 3
+    for h in (0.25, 0.125):
+        _, steps = integrate(onset, T0 + h, rtol=1e-11, stages=s, fixed_step=h)
+        first = steps[0]
+        nodes = np.concatenate([[0.0], radau_iia(s)[0]])
+        values = np.vstack([onset.u[None], first.U])
+        mid = lagrange(nodes, [0.5])[0] @ values                       # u(T0 + h/2) from the polynomial
+        ref, _ = integrate(onset, T0 + h / 2, rtol=1e-11, stages=7)
+        errors.append(np.max(np.abs(mid - ref.u)))
+    order = np.log2(errors[0] / errors[1])
+    assert s + 0.5 < order < 2 * s - 1 + 0.5, (errors, order)
+
+
+def test_adaptive_steps_grow_as_the_transient_decays():
+    sim = start()
+    sim = bg.Simulation(sim.artery, sim.protocol, homeostatic_time=5.0, onset_time=10.0, nodes_per_layer=8,
+                        rtol=1e-6)
+    sim.advance(10.0)
+    col, steps = integrate(sim, 20.0, rtol=1e-6)
+    h = np.diff([10.0] + [st.times[-1] for st in steps])
+    assert h[-2] > 20 * h[0]                 # from the fast initial layer to large steps once growth saturates
+    assert len(steps) < 30 and col.rejected <= 3
+
+
+def test_history_dense_output_is_the_collocation_polynomial(tmp_path):
+    sc = load_scene("media-hgo-kg0.001")
+    sim = bg.Simulation(sc.artery, sc.protocol, homeostatic_time=5.0, onset_time=10.0, nodes_per_layer=8,
+                        rtol=1e-6)
+    h = sim.run(12.0)
+    steps = h["step"]
+    k = int(np.flatnonzero(steps >= 0)[3])           # a stage of some step after onset
+    idx = np.flatnonzero(steps == steps[k])
+    idx = np.concatenate([[idx[0] - 1], idx])
+    t = 0.5 * (h.t[idx[1]] + h.t[idx[2]])
+    expected = lagrange(h.t[idx], [t])[0] @ h["g"][idx]
+    np.testing.assert_allclose(h.at(t, "g"), expected, rtol=0, atol=1e-14)
+    np.testing.assert_allclose(h.at(h.t[k], "g"), h["g"][k], rtol=0, atol=0)
+    h.save(tmp_path / "h.npz")
+    loaded = bg.History.load(tmp_path / "h.npz")
+    assert np.array_equal(loaded["step"], steps)
+    np.testing.assert_array_equal(loaded.at(t, "g"), h.at(t, "g"))
