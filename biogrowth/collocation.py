@@ -71,8 +71,12 @@ def lagrange(nodes, x):
 
 
 def default_stages(rtol: float) -> int:
-    """Stages for a tolerance: order ``2s - 1`` grows with the digits asked for."""
-    return int(np.clip(np.ceil(-np.log10(rtol) / 2) + 2, 4, 9))
+    """Stages for a tolerance: order ``2s - 1`` grows with the digits asked for.
+
+    4, 6, 7 and 9 stages at rtol 1e-4, 1e-6, 1e-8 and 1e-10: the fastest on the paper scene
+    (media-hgo-kg0.001; one stage fewer or more costs 5-40 % more time, docs/performance.md).
+    """
+    return int(np.clip(np.floor(0.75 * -np.log10(rtol) + 1.5), 4, 9))
 
 
 @dataclass
@@ -117,9 +121,7 @@ class Collocation:
         self.rejected = 0
         start = self._jacobian_at(self.t, self.u, self.y)
         udot = start.udot[0]
-        self._ydot = np.concatenate([[start.sdot[0]], [] if len(self.y) == 1 else [start.lamdot[0]]])
-        self._udot = udot
-        self._prev = None                          # (h, nodes values of u and y) of the last step
+        self._tangent(start, 0)
         self._rate = None                          # Newton's contraction rate in the last step
         # first step: h^s |u''| ~ 1e-2 tolerance, and no more than the time to change u by rtol^(1/s)
         scale = self.atol + self.rtol * np.abs(self.u)
@@ -138,25 +140,33 @@ class Collocation:
         self._lu = None
         return r
 
+    def _tangent(self, r, k):
+        """Rates at the step start (state ``k`` of rates ``r``): ``udot`` and the tangent of the constraint."""
+        h_inv = _inverse(r.h_y[k:k + 1])[0]
+        self._start = (r.udot[k], -h_inv @ r.h_u[k], -h_inv @ r.h_t[k])
+
     # ------------------------------------------------------------------ one step
-    def _predict(self, h):
-        c = self.c
-        if self._prev is None:
-            Z = (c * h)[:, None] * self._udot[None, :]
-            Y = self.y[None, :] + (c * h)[:, None] * self._ydot[None, :]
-            return Z, Y
-        h0, Uall, Yall = self._prev
-        basis = lagrange(np.concatenate([[0.0], c]), 1.0 + c * h / h0)
-        return basis @ Uall - self.u[None, :], basis @ Yall
+    def _predict(self, h, lu):
+        """The linearly implicit predictor: one Newton step from the step start held constant,
+        ``(I - h A (x) J) Z = h (A 1) (x) udot0``, and ``Y`` on the constraint's tangent.
+
+        Exact for a linear autonomous ``f``; unlike extrapolating the last step's polynomial it
+        stays good when the step grows (the steps here grow by 1.5-4x while the transient decays).
+        """
+        udot, dydu, dydt = self._start
+        s, n = self.stages, len(self.u)
+        Z = lu_solve(lu, h * np.kron(self.A.sum(axis=1), udot), check_finite=False).reshape(s, n)
+        Y = self.y[None, :] + Z @ dydu.T + (self.c * h)[:, None] * dydt[None, :]
+        return Z, Y
 
     def _newton(self, h):
         """Stages ``(Z, Y)`` and their rates for a step ``h``, or None if Newton does not converge."""
         s, n = self.stages, len(self.u)
         times = self.t + self.c * h
-        Z, Y = self._predict(h)
         if self._lu is None or self._lu[0] != h:
             self._lu = (h, lu_factor(np.eye(s * n) - h * np.kron(self.A, self.J), check_finite=False))
         lu = self._lu[1]
+        Z, Y = self._predict(h, lu)
         scale = self.atol + self.rtol * np.abs(self.u)
         eta, norm_prev, theta = None, None, None
         rate = self._rate
@@ -165,7 +175,7 @@ class Collocation:
                 with np.errstate(all="ignore"):
                     r = self.system.evaluate(self.u[None, :] + Z, Y, times, complete=False)
             except (FloatingPointError, BiogrowthError) as err:
-                self._why = f"no state was found there ({one_line(err) or type(err).__name__})"
+                self._why = one_line(err) or type(err).__name__
                 return None
             self.newton_iterations += 1
             balanced = np.all(np.abs(r.h) <= self.eq_tol * r.h_scale)
@@ -179,7 +189,8 @@ class Collocation:
             Ft = r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)
             rhs = -(Z - h * (self.A @ Ft)).ravel()
             if not np.all(np.isfinite(rhs)):
-                self._why = "the growth rates are not finite there (a law overflowed: check its parameters)"
+                self._why = ("the growth rates are not finite there (a law overflowed): check the layer laws "
+                             "and their parameters, k2 especially")
                 return None
             dZ = lu_solve(lu, rhs, check_finite=False).reshape(s, n)
             dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ)))
@@ -227,10 +238,10 @@ class Collocation:
             else:
                 h = span if self.t + 1.25 * self.h >= self.t_bound else self.h
             if h <= 1e-12 * max(1.0, abs(self.t)):
-                raise SolverError(f"the step size fell below {h:.3g} at t = {self.t:g}: the growth equation "
-                                  f"cannot be integrated beyond here: {self._why}; check the loads for an "
-                                  f"equilibrium past a limit point, or the growth parameters", time=self.t)
-            self._why = "Newton's iteration for the stages did not converge"
+                raise SolverError(f"the growth equation cannot be integrated beyond t = {self.t:g} (the step "
+                                  f"size fell below {h:.1e}): {self._why}", time=self.t)
+            self._why = ("Newton's iteration for the stages and the equilibrium does not converge there: "
+                         "check the loads for a pressure beyond the limit point, or the growth parameters")
             out = self._newton(h)
             if out is None and self.fixed_step is not None and fresh:
                 raise SolverError(f"the collocation step {h:g} from t = {self.t:g} failed: {self._why}", time=self.t)
@@ -253,10 +264,10 @@ class Collocation:
             break
         self.system.complete(r, self.system.loads(self.t + self.c * h))
         q = self.q[None, :] + h * (self.A @ r.book)
-        self._prev = (h, np.vstack([self.u[None, :], U]), np.vstack([self.y[None, :], Y]))
         step = Step(times=self.t + self.c * h, U=U, Y=Y, q=q, rates=r)
         step.times[-1] = self.t + h if h != span else self.t_bound
         self.t, self.u, self.y, self.q = float(step.times[-1]), U[-1].copy(), Y[-1].copy(), q[-1].copy()
+        self._tangent(r, len(step.times) - 1)
         self.h = h * factor
         if self.t >= self.t_bound:
             self.status = "finished"

@@ -367,7 +367,7 @@ class Model:
                 np.stack([-loads.dp_i, h2t], -1), np.stack([pscale, nscale], -1))
 
     def solve_many(self, g, loads: Loads, growth, guess, tol=None, time=None) -> Fields:
-        """Equilibria of a batch of states ``g`` ``(B, N)`` under ``loads``, all from ``guess = (s, lam)``.
+        """Equilibria of a batch of states ``g`` ``(B, N)`` under ``loads`` from ``guess = (s, lam)`` (numbers, or one per state).
 
         One batched Newton (as in :meth:`solve`); a state it cannot converge is solved alone by
         :meth:`solve` (bracketing, limit points). Returns batched fields with derivatives in ``y``.
@@ -375,8 +375,8 @@ class Model:
         tol = tol or self.EQUILIBRIUM_TOL
         B = len(loads.p_i)
         stretch = loads.mode == "stretch"
-        x = np.full(B, math.log(guess[0]))
-        lam = loads.value.copy() if stretch else np.full(B, float(guess[1]))
+        x = np.log(np.broadcast_to(np.asarray(guess[0], dtype=float), (B,))).copy()
+        lam = loads.value.copy() if stretch else np.broadcast_to(np.asarray(guess[1], dtype=float), (B,)).copy()
         done = np.zeros(B, dtype=bool)
         with np.errstate(all="ignore"):
             for _ in range(40):
@@ -407,7 +407,8 @@ class Model:
             return fl
         s = np.exp(x)
         for k in np.flatnonzero(~done):
-            one = self.solve(g[k], loads[k], growth, guess, "y", time=None if time is None else time[k], tol=tol)
+            start = (float(np.broadcast_to(guess[0], (B,))[k]), float(np.broadcast_to(guess[1], (B,))[k]))
+            one = self.solve(g[k], loads[k], growth, start, "y", time=None if time is None else time[k], tol=tol)
             s[k], lam[k] = one.s, one.lam
         return self.fields(g, s, lam, growth, "y")
 

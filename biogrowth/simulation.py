@@ -95,6 +95,7 @@ class Simulation:
         self._system = None
         self._segment = 0
         self._step_id = -1
+        self._last = None               # fields (with derivatives in y) of the last equilibrium before onset
         self._E0 = None
         self._record_equilibria([0.0], 0.0)
 
@@ -149,9 +150,10 @@ class Simulation:
     def _record_equilibria(self, times, t_mid):
         """Equilibria at ``times`` (one batched solve) with ``g`` as it is (no growth before onset)."""
         m = self.model
-        loads = Loads.of([self._load_at(t_mid)(t) for t in times])
+        load_at = self._load_at(t_mid)
+        loads = Loads.of([load_at(t) for t in times])
         g = np.repeat(self.u[m.dof][None], len(times), axis=0)
-        fl = m.solve_many(g, loads, self._laws(t_mid), self.guess, time=list(times))
+        fl = m.solve_many(g, loads, self._laws(t_mid), self._tangent_guess(times, load_at), time=list(times))
         energy = TWO_PI * np.einsum("n,bn->b", m.grid.w, fl.local.W * fl.dvdR)
         if self._E0 is None:
             self._E0 = energy[0]
@@ -161,11 +163,25 @@ class Simulation:
         for state in states:
             self.history.append(state, self._segment)
         last = fl.take(len(times) - 1)
+        self._last = _batch(last)
         self.guess = (last.s, last.lam)
         self.t = float(times[-1])
         self.q = book[-1].copy()
         self._on_event(self.t, last)
         return states[-1]
+
+    def _tangent_guess(self, times, load_at):
+        """``(s, lam)`` at ``times`` along the tangent of the equilibrium path at the last equilibrium."""
+        s0, lam0 = self.guess
+        guess = np.full(len(times), s0), np.full(len(times), lam0)
+        if self._last is not None:
+            _, h_y, _, h_t, _ = self.model.constraint(self._last, Loads.of([load_at(self.t)]))
+            dydt = -np.linalg.solve(h_y[0], h_t[0])
+            dt = np.asarray(times, dtype=float) - self.t
+            trial = (s0 + dt * dydt[0], lam0 + dt * dydt[1] if len(dydt) > 1 else guess[1])
+            if np.all(trial[0] > 0) and np.all(trial[1] > 0):
+                guess = trial
+        return guess
 
     def _on_event(self, t, fl):
         if t == self.homeostatic_time and self.M_h is None:
@@ -318,7 +334,8 @@ class Simulation:
         times = [t for t in self.protocol.pressure.breakpoints if 0.0 <= t <= horizon] + [horizon]
         t_peak = max(times, key=self.protocol.pressure)
         load = self.protocol.load(t_peak, t_peak)
-        self.model.solve(self.u[self.model.dof], load, self._laws(t_peak), self.guess, "none", time=t_peak)
+        s, lam = self._tangent_guess([t_peak], lambda t: self.protocol.load(t, 0.5 * t_peak))
+        self.model.solve(self.u[self.model.dof], load, self._laws(t_peak), (s[0], lam[0]), "none", time=t_peak)
 
     def run(self, t_end) -> History:
         """Run to ``t_end`` and return the :class:`History`."""
