@@ -25,9 +25,11 @@ MONOMIALS = np.array([
 
 def log_stretches(R, r, lam, g, omega2):
     """``(e_r, e_t, e_z)`` of MODEL.md §2, shape ``(..., 3, n)``; ``e_r = -e_t - e_z`` (``J = 1``)."""
-    e_t = np.log(r / (R * g)) - omega2
-    e_z = np.log(lam / g) * np.ones_like(e_t)
-    return np.stack([-e_t - e_z, e_t, e_z], axis=-2)
+    e = np.empty(np.shape(g)[:-1] + (3, np.shape(g)[-1]))
+    e[..., 1, :] = np.log(r / (R * g)) - omega2
+    e[..., 2, :] = np.log(lam / g)
+    e[..., 0, :] = -e[..., 1, :] - e[..., 2, :]
+    return e
 
 
 class CylindricalInvariants:
@@ -67,8 +69,11 @@ class CylindricalInvariants:
         Mu = MONOMIALS[self._cols]
         self._Au = Au
         self._Mu = Mu
-        self._A1 = Au[:, :, None] * (2 * Mu)[None]                                      # (k,m,3)
-        self._A2 = Au[:, :, None, None] * (4 * Mu[:, :, None] * Mu[:, None, :])[None]
+        A1 = Au[:, :, None] * (2 * Mu)[None]                                            # (k,m,3)
+        A2 = Au[:, :, None, None] * (4 * Mu[:, :, None] * Mu[:, None, :])[None]         # (k,m,3,3)
+        # as matrices acting on the monomials: G = (A1 m), H = (A2 m), one matmul each
+        self._G = np.ascontiguousarray(A1.transpose(0, 2, 1).reshape(-1, len(self._cols)))
+        self._H = np.ascontiguousarray(A2.transpose(0, 2, 3, 1).reshape(-1, len(self._cols)))
 
     @staticmethod
     def monomials(e):
@@ -85,10 +90,11 @@ class CylindricalInvariants:
         declare fails loudly instead of silently.
         """
         m = np.exp(2.0 * (self._Mu @ e))
-        I = np.full((9, e.shape[1]), np.nan)
+        n, k = e.shape[1], len(self.used)
+        I = np.full((9, n), np.nan)
         I[self.used] = self._Au @ m
-        G = np.einsum("ika,kn->ian", self._A1, m)
-        H = np.einsum("ikab,kn->iabn", self._A2, m) if second else None
+        G = (self._G @ m).reshape(k, 3, n)
+        H = (self._H @ m).reshape(k, 3, 3, n) if second else None
         return I, G, H
 
     def shear_stress(self, W_i, e):
@@ -109,4 +115,5 @@ def principal_stress(W_i, G):
 
 def stress_hessian(W_i, W_ij, G, H):
     """``d sigma_bar_aa / d e_b = sum_ij W_ij G_ia G_jb + sum_i W_i H_iab``, shape ``(3,3,n)``."""
-    return np.einsum("ijn,ian,jbn->abn", W_ij, G, G) + np.einsum("in,iabn->abn", W_i, H)
+    WG = np.einsum("ijn,jbn->ibn", W_ij, G)
+    return np.einsum("ian,ibn->abn", G, WG) + np.einsum("in,iabn->abn", W_i, H)

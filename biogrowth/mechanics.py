@@ -317,8 +317,9 @@ class Model:
         m_z = (t_tz + t_zz) / g - loc.psi_ge[:, 1]
         F_s = m_t * Ls + 3.0 * sig_s / g
         F_l = m_t * Ll + m_z / lc + 3.0 * sig_l / g
-        out.P_y, out.N_y = np.stack([P_s, P_l], axis=-1), np.stack([N_s, N_l], axis=-1)
-        out.F_y = np.stack([F_s, F_l], axis=1)
+        out.P_y, out.N_y, out.F_y = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2, N))
+        out.P_y[:, 0], out.P_y[:, 1], out.N_y[:, 0], out.N_y[:, 1] = P_s, P_l, N_s, N_l
+        out.F_y[:, 0], out.F_y[:, 1] = F_s, F_l
         # d e_t / d g_k through r: Lg[j, k] = 3 Q[j, k] dvdR_k / (g_k lam r_j^2); direct: -1/g
         rowc = 3.0 / (lc * r2)
         colc = dvdR / g

@@ -120,6 +120,10 @@ class Simulation:
         loc = fl.local
         r = fl.r
         shear = m.shear(fl)
+        # the states own their rows: copies of the batch arrays, never views of arrays a solver reuses
+        g, gdot, r = fl.g.copy(), np.array(gdot), r.copy()
+        sigma_tt, sigma_zz = fl.sigma_rr + loc.tau[:, 0], fl.sigma_rr + loc.tau[:, 1]
+        sigma_rr, p, M = fl.sigma_rr.copy(), fl.p.copy(), fl.M.copy()
         finite = np.isfinite(np.sum(r, 1) + fl.sigma_rr.sum(1) + loc.tau.sum((1, 2)) + shear.sum(1) + fl.p.sum(1)
                              + fl.M.sum(1) + gdot.sum(1) + fl.g.sum(1) + fl.N + fl.lam + np.asarray(energy)
                              + np.sum(book, 1))
@@ -129,9 +133,8 @@ class Simulation:
                 "t": float(t), "p_i": float(loads.p_i[k]), "r_i": float(r[k, 0]), "r_o": float(r[k, -1]),
                 "lam": float(fl.lam[k]), "N": float(fl.N[k]), "thickness": float(r[k, -1] - r[k, 0]),
                 "energy": float(energy[k]),
-                "g": fl.g[k].copy(), "gdot": gdot[k].copy(), "r": r[k].copy(), "sigma_rr": fl.sigma_rr[k].copy(),
-                "sigma_tt": fl.sigma_rr[k] + loc.tau[k, 0], "sigma_zz": fl.sigma_rr[k] + loc.tau[k, 1],
-                "sigma_tz": shear[k], "p": fl.p[k].copy(), "M": fl.M[k].copy(),
+                "g": g[k], "gdot": gdot[k], "r": r[k], "sigma_rr": sigma_rr[k],
+                "sigma_tt": sigma_tt[k], "sigma_zz": sigma_zz[k], "sigma_tz": shear[k], "p": p[k], "M": M[k],
             }
             for name, value in zip(BOOK_NAMES, book[k]):
                 values[name] = float(value)

@@ -76,13 +76,12 @@ class HGO(ElasticEnergy):
         Wi = zeros_gradient(I)
         Wi[0] = 0.5 * self.mu
         H = zeros_hessian(I) if second else None
-        if self.k1 > 0:
-            for k in (3, 5):
-                w, dw, d2w = self._fibre(I[k])
-                W = W + w
-                Wi[k] = dw
-                if second:
-                    H[k, k] = d2w
+        if self.k1 > 0:                          # both families in one call
+            w, dw, d2w = self._fibre(I[[3, 5]])
+            W = W + w[0] + w[1]
+            Wi[[3, 5]] = dw
+            if second:
+                H[3, 3], H[5, 5] = d2w
         return W, Wi, H
 
     def parameters(self):

@@ -103,14 +103,14 @@ def test_reference_state_checks_fail_when_they_should():
 
 
 def test_wrong_kinematics_is_caught(monkeypatch):
-    """A 1e-4 error in dI5/de (G), in the stress Hessian assembly or in dI/dg is caught."""
+    """A 1e-4 error in dI4/de (G), in the stress Hessian assembly or in dI/dg is caught."""
     law = HGO(3.0, 2.36, 0.84, (29.0, -40.0)) + NeoHookean(1.0)
 
     class BadG(CylindricalInvariants):
         def __init__(self, angles=None):
             super().__init__(angles)
-            self._A1 = self._A1.copy()
-            self._A1[3] *= 1 + 1e-4
+            self._G = self._G.copy()
+            self._G[9:12] *= 1 + 1e-4          # dI4/de: rows 3 i + a, i = 3 (I4)
 
     monkeypatch.setattr(c, "CylindricalInvariants", BadG)
     with pytest.raises(AssertionError, match="sigma_bar"):
