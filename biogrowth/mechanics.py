@@ -367,11 +367,12 @@ class Model:
         return (np.stack([h1, h2], -1), np.stack([fl.P_y, J2], -2), np.stack([fl.P_g, fl.N_g], -2),
                 np.stack([-loads.dp_i, h2t], -1), np.stack([pscale, nscale], -1))
 
-    def solve_many(self, g, loads: Loads, growth, guess, tol=None, time=None) -> Fields:
+    def solve_many(self, g, loads: Loads, growth, guess, tol=None, time=None, fallback=True) -> Fields:
         """Equilibria of a batch of states ``g`` ``(B, N)`` under ``loads`` from ``guess = (s, lam)`` (numbers, or one per state).
 
         One batched Newton (as in :meth:`solve`); a state it cannot converge is solved alone by
-        :meth:`solve` (bracketing, limit points). Returns batched fields with derivatives in ``y``.
+        :meth:`solve` (bracketing, limit points), or, without ``fallback``, None is returned.
+        Returns batched fields with derivatives in ``y``.
         """
         tol = tol or self.EQUILIBRIUM_TOL
         B = len(loads.p_i)
@@ -406,6 +407,8 @@ class Model:
                     break
         if done.all():
             return fl
+        if not fallback:
+            return None
         s = np.exp(x)
         for k in np.flatnonzero(~done):
             start = (float(np.broadcast_to(guess[0], (B,))[k]), float(np.broadcast_to(guess[1], (B,))[k]))

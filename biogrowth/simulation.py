@@ -156,7 +156,12 @@ class Simulation:
         load_at = self._load_at(t_mid)
         loads = Loads.of([load_at(t) for t in times])
         g = np.repeat(self.u[m.dof][None], len(times), axis=0)
-        fl = m.solve_many(g, loads, self._laws(t_mid), self._tangent_guess(times, load_at), time=list(times))
+        laws, guess = self._laws(t_mid), self._tangent_guess(times, load_at)
+        tol = min(1e-10, max(m.EQUILIBRIUM_TOL, 1e-3 * self.rtol))
+        fl = m.solve_many(g, loads, laws, guess, tol=tol, fallback=False)
+        if fl is None:                        # past a limit point? name the largest reachable pressure
+            self.check_reachable(times[-1])
+            fl = m.solve_many(g, loads, laws, guess, tol=tol, time=list(times))
         energy = TWO_PI * np.einsum("n,bn->b", m.grid.w, fl.local.W * fl.dvdR)
         if self._E0 is None:
             self._E0 = energy[0]
@@ -316,8 +321,6 @@ class Simulation:
 
     def iterate(self, t_end):
         """Yield every accepted state up to ``t_end``."""
-        if self.t == 0.0:
-            self.check_reachable(t_end)
         while self.t < t_end:
             yield self.step(t_end)
 
@@ -327,6 +330,7 @@ class Simulation:
         Solves the ungrown tube at that pressure (under stretch control, where the axial
         condition is known in advance); beyond the limit point this raises
         :class:`NoEquilibriumError` naming the requested and the largest reachable pressure.
+        The pre-onset equilibria call it when their batched Newton does not converge.
         """
         if self.protocol.mode != "stretch":
             return
