@@ -248,7 +248,7 @@ def main(argv=None):
     a = ap.parse_args(argv)
     if a.plot_only:
         for path in sorted(RESULTS.glob("*.csv")):
-            if path.stem.startswith(("summary", "stability")) or path.stem.endswith("_quick"):
+            if path.stem.startswith(("summary", "stability")) or path.stem.endswith(("_quick", "_headline")):
                 continue
             with open(path) as f:
                 rows = [{k: (v if k in ("scene", "solver", "status", "note") else float(v) if v else np.nan)
