@@ -59,22 +59,12 @@ def radau_iia(s: int):
     return c, A, legendre
 
 
-def lagrange(nodes, x):
-    """Values at ``x`` of the Lagrange basis on ``nodes``: shape ``(len(x), len(nodes))``."""
-    nodes, x = np.asarray(nodes, dtype=float), np.atleast_1d(np.asarray(x, dtype=float))
-    diff = x[:, None] - nodes[None, :]
-    out = np.ones((len(x), len(nodes)))
-    for j in range(len(nodes)):
-        others = np.delete(np.arange(len(nodes)), j)
-        out[:, j] = np.prod(diff[:, others] / (nodes[j] - nodes[others]), axis=1)
-    return out
-
-
 def default_stages(rtol: float) -> int:
     """Stages for a tolerance: order ``2s - 1`` grows with the digits asked for.
 
-    4, 6, 7 and 9 stages at rtol 1e-4, 1e-6, 1e-8 and 1e-10: the fastest on the paper scene
-    (media-hgo-kg0.001; one stage fewer or more costs 5-40 % more time, docs/performance.md).
+    4, 6, 7 and 9 stages at rtol 1e-4, 1e-6, 1e-8 and 1e-10: on the paper scene
+    (media-hgo-kg0.001, 12 nodes) within 10 % of the fastest of 4-8 stages at each of these
+    tolerances, where 4 stages at 1e-8 cost 60 % more.
     """
     return int(np.clip(np.floor(0.75 * -np.log10(rtol) + 1.5), 4, 9))
 
@@ -159,8 +149,12 @@ class Collocation:
         Y = self.y[None, :] + Z @ dydu.T + (self.c * h)[:, None] * dydt[None, :]
         return Z, Y
 
+    #: why a step fails, when Newton does not converge (the default reason)
+    NO_CONVERGENCE = ("Newton's iteration for the stages and the equilibrium does not converge there: check the "
+                      "loads for a pressure beyond the limit point, or the growth parameters")
+
     def _newton(self, h):
-        """Stages ``(Z, Y)`` and their rates for a step ``h``, or None if Newton does not converge."""
+        """Stages ``(Z, Y)``, their rates and the iteration count for a step ``h``, or ``(None, reason)``."""
         s, n = self.stages, len(self.u)
         times = self.t + self.c * h
         if self._lu is None or self._lu[0] != h:
@@ -175,40 +169,38 @@ class Collocation:
                 with np.errstate(all="ignore"):
                     r = self.system.evaluate(self.u[None, :] + Z, Y, times, complete=False)
             except (FloatingPointError, BiogrowthError) as err:
-                self._why = one_line(err) or type(err).__name__
-                return None
+                return None, one_line(err) or type(err).__name__
             self.newton_iterations += 1
             balanced = np.all(np.abs(r.h) <= self.eq_tol * r.h_scale)
             if eta is not None and eta <= self.newton_tol and balanced:
                 self._rate = theta if it > 1 else rate
-                return Z, Y, r, it
+                return (Z, Y, r, it), None
             if it == self.MAX_NEWTON:
-                return None
+                break
             h_inv = _inverse(r.h_y)
             corr = np.einsum("bij,bj->bi", h_inv, r.h)
             Ft = r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)
             rhs = -(Z - h * (self.A @ Ft)).ravel()
             if not np.all(np.isfinite(rhs)):
-                self._why = ("the growth rates are not finite there (a law overflowed): check the layer laws "
-                             "and their parameters, k2 especially")
-                return None
+                return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
+                              "and their parameters, k2 especially")
             dZ = lu_solve(lu, rhs, check_finite=False).reshape(s, n)
             dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ)))
             if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
-                return None
+                break
             norm = float(np.max(np.abs(dZ) / scale))
             if norm_prev is not None:
-                theta = norm / norm_prev
+                theta = norm / norm_prev if norm_prev > 0 else 0.0
                 if theta >= 0.99:                  # diverging: a smaller step (or a fresh Jacobian)
-                    return None
+                    break
                 eta = theta / (1.0 - theta) * norm
             else:                                  # first iteration: the last step's contraction rate
-                eta = rate / (1.0 - rate) * norm if rate is not None else None
+                eta = rate / (1.0 - rate) * norm if rate is not None else (0.0 if norm == 0 else None)
             norm_prev = norm
             Z, Y = Z + dZ, Y + dY
             if np.any(Y[:, 0] <= 0) or (Y.shape[1] > 1 and np.any(Y[:, 1] <= 0)):
-                return None
-        return None
+                break
+        return None, self.NO_CONVERGENCE
 
     def error(self, U):
         """Estimated error of the step's polynomial, relative to the tolerance (max over the dofs).
@@ -217,49 +209,60 @@ class Collocation:
         resolves the solution; the error of the degree-``s`` polynomial is then about the next
         one: the envelope ``max(|a_s|, |a_{s-1}| rho)`` times the decay rate per degree
         ``rho = sqrt(max(|a_s|, |a_{s-1}|) / max(|a_{s-2}|, |a_{s-3}|))`` (from pairs, so that
-        odd/even alternation does not fool it), capped at one.
+        odd/even alternation does not fool it), capped at one. The estimate scales like
+        ``h^(s+1)`` (the controller's exponent). With fewer than four stages: ``|a_s|``.
         """
         a = np.abs(self.legendre @ np.vstack([self.u[None, :], U]))
         s = self.stages
-        rho = np.sqrt(np.maximum(a[s], a[s - 1]) / np.maximum(np.maximum(a[s - 2], a[s - 3]), 1e-300))
-        rho = np.minimum(rho, 1.0)
-        est = np.maximum(a[s], a[s - 1] * rho) * rho
+        if s < 4:                                  # too few coefficients for a rate: |a_s| (conservative)
+            est = a[s]
+        else:
+            rho = np.sqrt(np.maximum(a[s], a[s - 1]) / np.maximum(np.maximum(a[s - 2], a[s - 3]), 1e-300))
+            rho = np.minimum(rho, 1.0)
+            est = np.maximum(a[s], a[s - 1] * rho) * rho
         return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(U[-1])))))
 
     def step(self) -> Step:
         """Take one accepted step (shrinking it until Newton converges and the error is below ``rtol``)."""
         if self.status != "running":
             raise RuntimeError("the collocation has reached t_bound")
-        fresh = False
+        span = self.t_bound - self.t
+        if span <= 1e-12 * max(1.0, abs(self.t)):      # a sliver to the bound (two events ~1 ulp apart)
+            return self._sliver()
+        fresh, retry, why = False, False, self.NO_CONVERGENCE
         while True:
-            span = self.t_bound - self.t
             if self.fixed_step is not None:
                 h = span if self.t + self.fixed_step * (1 + 1e-9) >= self.t_bound else self.fixed_step
+            elif not retry and self.t + 1.25 * self.h >= self.t_bound:
+                h = span                           # stretch to the bound, but never again after a rejection
             else:
-                h = span if self.t + 1.25 * self.h >= self.t_bound else self.h
+                h = min(self.h, span / 1.25) if retry else self.h
             if h <= 1e-12 * max(1.0, abs(self.t)):
                 raise SolverError(f"the growth equation cannot be integrated beyond t = {self.t:g} (the step "
-                                  f"size fell below {h:.1e}): {self._why}", time=self.t)
-            self._why = ("Newton's iteration for the stages and the equilibrium does not converge there: "
-                         "check the loads for a pressure beyond the limit point, or the growth parameters")
-            out = self._newton(h)
+                                  f"size fell below {h:.1e}): {why}", time=self.t)
+            out, why = self._newton(h)
             if out is None and self.fixed_step is not None and fresh:
-                raise SolverError(f"the collocation step {h:g} from t = {self.t:g} failed: {self._why}", time=self.t)
+                raise SolverError(f"the collocation step {h:g} from t = {self.t:g} failed: {why}", time=self.t)
             if out is None:
                 self.rejected += 1
                 if not fresh:                      # first a fresh Jacobian, then smaller steps
                     self._jacobian_at(self.t, self.u, self.y)
                     fresh = True
                 else:
+                    if h <= 1e-6 * max(1.0, abs(self.t)):     # crawling: g barely changes over such a step
+                        self._diagnose(h)
                     self.h = 0.25 * h
+                retry = True
                 continue
             Z, Y, r, iterations = out
             U = self.u[None, :] + Z
             err = 0.0 if self.fixed_step is not None else self.error(U)
-            factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / self.stages)))
+            factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / (self.stages + 1))))
             if err > 1.0:
                 self.rejected += 1
                 self.h = h * min(factor, 0.9)
+                why = "the error estimate stays above the tolerance (the solution varies faster than the steps)"
+                retry = True
                 continue
             break
         self.system.complete(r, self.system.loads(self.t + self.c * h))
@@ -274,3 +277,19 @@ class Collocation:
         elif iterations > 3:                       # slow convergence: the Jacobian has aged
             self._jacobian_at(self.t, self.u, self.y)
         return step
+
+    def _sliver(self) -> Step:
+        """The state carried over a gap of rounding size to ``t_bound`` (one stage, nothing integrated)."""
+        times = np.array([self.t_bound])
+        r = self.system.evaluate(self.u[None], self.y[None], times)
+        self.t, self.status = self.t_bound, "finished"
+        return Step(times=times, U=self.u[None].copy(), Y=self.y[None].copy(), q=self.q[None].copy(), rates=r)
+
+    def _diagnose(self, h):
+        """After repeated Newton failures: is there an equilibrium at ``t + h`` for the current ``g``?
+
+        Solved alone (with bracketing), a load beyond the limit point of the pressure-radius
+        curve raises :class:`NoEquilibriumError` naming both pressures, instead of the steps
+        shrinking towards it for ever.
+        """
+        self.system.equilibrium(self.u, self.t + h)

@@ -22,7 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SolverError
-from .mechanics import TWO_PI, Fields, Loads, Model
+from .mechanics import TWO_PI, Fields, Loads, Model, _batch
 
 N_BOOK = 4
 BOOK_NAMES = ("external_work", "dissipation", "configurational_work", "mass_supply_energy")
@@ -30,23 +30,24 @@ BOOK_NAMES = ("external_work", "dissipation", "configurational_work", "mass_supp
 
 @dataclass
 class Rates:
-    """Rates at one state (or, from :meth:`GrowthSystem.evaluate`, at a batch: leading axis ``B``)."""
+    """Rates at a batch of ``B`` states (:meth:`GrowthSystem.evaluate`; shapes below), or at one
+    state after :meth:`take` (the same without the leading ``B``)."""
 
-    gdot: np.ndarray        # per node
-    udot: np.ndarray        # per degree of freedom
-    sdot: float
-    lamdot: float
-    book: np.ndarray        # (4,) bookkeeping rates
-    energy: float           # stored energy E
+    gdot: np.ndarray        # (B, N) per node
+    udot: np.ndarray        # (B, n_dof) per degree of freedom
+    sdot: np.ndarray        # (B,)
+    lamdot: np.ndarray      # (B,)
+    book: np.ndarray        # (B, 4) bookkeeping rates
+    energy: np.ndarray      # (B,) stored energy E
     fields: Fields
-    jac: np.ndarray = None  # d udot / d u  (equilibrium eliminated)
+    jac: np.ndarray = None  # (B, n_dof, n_dof) d udot / d u, equilibrium eliminated
     # the equilibrium constraint h(u, y, t) = 0 at (u, y), which need not satisfy it
-    h: np.ndarray = None        # (ny,) residual
-    h_scale: np.ndarray = None  # (ny,) its natural scale
-    h_y: np.ndarray = None      # (ny, ny)
-    h_u: np.ndarray = None      # (ny, n_dof)
-    h_t: np.ndarray = None      # (ny,)
-    udot_y: np.ndarray = None   # (n_dof, ny) d udot / d y at fixed u
+    h: np.ndarray = None        # (B, ny) residual
+    h_scale: np.ndarray = None  # (B, ny) its natural scale
+    h_y: np.ndarray = None      # (B, ny, ny)
+    h_u: np.ndarray = None      # (B, ny, n_dof)
+    h_t: np.ndarray = None      # (B, ny)
+    udot_y: np.ndarray = None   # (B, n_dof, ny) d udot / d y at fixed u
 
     def take(self, k) -> Rates:
         out = {}
@@ -184,7 +185,8 @@ class GrowthSystem:
         fl, load = self.equilibrium(u, t, "g" if jac else "y")
         y = self.unknowns(fl, load.mode)
         out = self.evaluate(u[None], y[None], [t], jac=jac, fields=fl, loads=Loads.of([load])).take(0)
-        self._pred = (u.copy(), t, y, -np.linalg.solve(out.h_y, out.h_u), -np.linalg.solve(out.h_y, out.h_t))
+        h_inv = _inverse(out.h_y[None])[0]
+        self._pred = (u.copy(), t, y, -h_inv @ out.h_u, -h_inv @ out.h_t)
         return out
 
     def evaluate(self, U, Y, times, jac=False, fields=None, loads=None, complete=True) -> Rates:
@@ -202,7 +204,7 @@ class GrowthSystem:
             lam = loads.value if stretch else Y[:, 1]
             fl = m.fields(g, Y[:, 0], lam, self.growth, "g" if jac else "y")
         else:
-            fl = _as_batch(fields)
+            fl = _batch(fields)
         omega = m.grid.w * fl.dvdR
         F = fl.force - self.M_h
         T, dT, _ = self._gradient(g, jac)
@@ -259,8 +261,3 @@ class GrowthSystem:
         J = np.zeros((n + N_BOOK, n + N_BOOK))
         J[:n, :n] = r.jac
         return J
-
-
-def _as_batch(fl):
-    from .mechanics import _batch
-    return _batch(fl)

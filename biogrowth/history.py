@@ -35,6 +35,17 @@ SCALARS = [k for k in QUANTITIES if k not in ("g", "gdot", "r", "sigma_rr", "sig
 FIELDS = [k for k in QUANTITIES if k not in SCALARS]
 
 
+def lagrange(nodes, x):
+    """Values at ``x`` of the Lagrange basis on ``nodes``: shape ``(len(x), len(nodes))``."""
+    nodes, x = np.asarray(nodes, dtype=float), np.atleast_1d(np.asarray(x, dtype=float))
+    diff = x[:, None] - nodes[None, :]
+    out = np.ones((len(x), len(nodes)))
+    for j in range(len(nodes)):
+        others = np.delete(np.arange(len(nodes)), j)
+        out[:, j] = np.prod(diff[:, others] / (nodes[j] - nodes[others]), axis=1)
+    return out
+
+
 @dataclass(frozen=True)
 class State:
     """One accepted state. Field arrays are per node (``R``), scalars are per unit length."""
@@ -140,12 +151,12 @@ class History:
         steps = self["step"]
         if steps[k + 1] >= 0:
             idx = np.flatnonzero(steps == steps[k + 1])
-            idx = np.concatenate([[idx[0] - 1], idx])
-            ts = times[idx]
-            diff = t - ts
-            basis = np.array([np.prod(np.delete(diff, a) / (ts[a] - np.delete(ts, a))) for a in range(len(ts))])
-            out = np.tensordot(basis, values[idx], axes=1)
-            return float(out) if np.ndim(out) == 0 else np.array(out)
+            # the step starts at the state before its stages; in the first step of a segment that
+            # state ends the previous one, and only g (the state itself) is continuous there
+            if name == "g" or seg[idx[0] - 1] == seg[idx[0]] or len(idx) == 1:
+                idx = np.concatenate([[idx[0] - 1], idx])
+            out = lagrange(times[idx], [t])[0] @ values[idx].reshape(len(idx), -1)
+            return float(out[0]) if values.ndim == 1 else out.reshape(values.shape[1:])
         # the state at a restart ends one segment and starts the next: rates may jump there
         boundary = seg[k] != seg[k + 1]
         if name == "g" and not boundary:
@@ -157,12 +168,8 @@ class History:
         same = seg[k + 1]
         idx = [j for j in range(k - 1, k + 4) if 0 <= j < len(times) and
                (j == k or (seg[j] == same and (j > k or not boundary)))][:4]
-        ts = times[idx]
-        out = 0.0
-        for a, j in enumerate(idx):
-            basis = np.prod([(t - ts[b]) / (ts[a] - ts[b]) for b in range(len(idx)) if b != a])
-            out = out + basis * values[j]
-        return float(out) if np.ndim(out) == 0 else np.array(out)
+        out = lagrange(times[idx], [t])[0] @ values[idx].reshape(len(idx), -1)
+        return float(out[0]) if values.ndim == 1 else out.reshape(values.shape[1:])
 
     # ---------------------------------------------------------------- files
     def save(self, path):

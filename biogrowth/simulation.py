@@ -26,8 +26,8 @@ from .protocol import Protocol
 #: time integrators by name. "collocation" (the default) is biogrowth's own Radau IIA collocation of the
 #: growth DAE (stages and equilibrium in one Newton system, batched); the others are scipy's OdeSolver
 #: classes on the ODE with the equilibrium solved inside the right-hand side (implicit ones get the exact
-#: Jacobian). On media-hgo-kg0.001 the default delivers 0.08-0.3 x rtol in g over the transient at
-#: 5-16x less time than BDF (docs/performance.md)
+#: Jacobian). On the paper scenes the default takes 6-27x less time than BDF at the same rtol and nodes,
+#: with errors of the same order, below rtol (docs/performance.md)
 METHODS = {"collocation": Collocation, "Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23,
            "DOP853": DOP853}
 IMPLICIT = {"collocation", "Radau", "BDF", "LSODA"}

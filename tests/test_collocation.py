@@ -4,7 +4,8 @@ import numpy as np
 import pytest
 
 import biogrowth as bg
-from biogrowth.collocation import Collocation, lagrange, radau_iia
+from biogrowth.collocation import Collocation, radau_iia
+from biogrowth.history import lagrange
 from biogrowth.scene import load_scene
 
 T0, T1 = 10.5, 12.5          # past the fast initial layer of the transient (onset at 10): the smooth regime
@@ -113,3 +114,59 @@ def test_history_dense_output_is_the_collocation_polynomial(tmp_path):
     loaded = bg.History.load(tmp_path / "h.npz")
     assert np.array_equal(loaded["step"], steps)
     np.testing.assert_array_equal(loaded.at(t, "g"), h.at(t, "g"))
+
+
+def paper_simulation(scene="media-hgo-kg0.001", **kw):
+    sc = load_scene(scene)
+    kw.setdefault("nodes_per_layer", 8)
+    kw.setdefault("rtol", 1e-6)
+    return bg.Simulation(sc.artery, sc.protocol, homeostatic_time=5.0, onset_time=10.0, **kw), sc
+
+
+@pytest.mark.parametrize("extra", [[10.0 + 2e-15], [12.0, 12.0 + 2e-15]], ids=["after-onset", "two-outputs"])
+def test_events_a_rounding_error_apart_are_carried_over_not_integrated(extra):
+    sim, _ = paper_simulation(output_times=extra)
+    h = sim.run(13.0)
+    assert h.t[-1] == 13.0 and np.all(np.isfinite(h["g"]))
+    ref, _ = paper_simulation()
+    np.testing.assert_allclose(h["g"][-1], ref.run(13.0)["g"][-1], rtol=1e-8)
+
+
+def test_a_limit_point_after_onset_is_an_equilibrium_error_not_a_crawl():
+    """The pressure ramps past the neo-Hookean tube's limit point (0.936 kPa) right after onset."""
+    sc = load_scene("media-neohookean-kg0.001")
+    protocol = bg.Protocol([[0, 0.0], [5, 0.7365], [10, 0.9206], [10.2, 30.0], [20, 30.0]], {"stretch": 1.0})
+    sim = bg.Simulation(sc.artery, protocol, homeostatic_time=5.0, onset_time=10.0, nodes_per_layer=12, rtol=1e-6)
+    with pytest.raises(bg.NoEquilibriumError, match="largest reachable pressure 0.936") as info:
+        sim.run(20.0)
+    assert 10.0 < info.value.time < 10.001 and sim.steps < 50
+    assert info.value.history.t[-1] <= info.value.time
+
+
+def test_rates_are_not_interpolated_across_a_restart():
+    """gdot jumps at onset and at a kappa_g step; the first step's dense output must not use the
+    previous segment's rate (g itself is continuous and uses it)."""
+    sim, _ = paper_simulation()
+    h = sim.run(10.05)
+    seg, steps = h["segment"], h["step"]
+    first = np.flatnonzero(steps >= 0)[:2]               # the first two stages after onset
+    t = 0.5 * (h.t[first[0]] + h.t[first[1]])
+    fine, _ = paper_simulation(rtol=1e-10)
+    ref = fine.run(10.05)
+    assert abs(h.at(t, "gdot")[0] / ref.at(t, "gdot")[0] - 1) < 1e-4
+    assert abs(h.at(t, "g")[0] / ref.at(t, "g")[0] - 1) < 1e-7
+    assert seg[first[0] - 1] != seg[first[0]]             # the step does start at a restart
+
+
+def test_a_step_that_starts_at_rest_converges_at_once():
+    """At the steady state the first Newton correction is exactly zero (no 0/0 in its rate)."""
+    sim, _ = paper_simulation()
+    sim.run(10.0)
+    steady = sim.steady_state(10.0)
+    system = sim._growth_system(12.0)
+    u = steady["g"][sim.model.dof] if sim.model.n_dof == sim.model.grid.size else steady["g"]
+    fl, load = system.equilibrium(u, 10.0)
+    col = Collocation(system, 10.0, u, system.unknowns(fl, load.mode), sim.q, 12.0, rtol=1e-6)
+    while col.status == "running":
+        col.step()
+    np.testing.assert_allclose(col.u, u, rtol=1e-9)
