@@ -1,13 +1,14 @@
 """Speed against accuracy: work-precision of biogrowth's methods and of the straightforward baseline.
 
-    python benchmarks/run.py            # full grid (5 scenes x 6 methods x 3 rtol x 4 node counts)
-    python benchmarks/run.py --quick    # one scene, rtol 1e-6, a few node counts (< ~3 min)
+    python benchmarks/run.py            # full grid (5 scenes x 7 methods x 3 rtol x 4 node counts)
+    python benchmarks/run.py --quick    # one scene, rtol 1e-6, a few node counts (< ~3 min; its
+                                        # baseline n = 20/40 never reaches 1e-6: no speed ratio)
     python benchmarks/run.py --jobs 2   # run the cases on 2 worker processes (one per core)
 
 For each scene a converged reference (Radau, rtol 1e-11, 32 nodes per layer) is computed once
 and cached in ``benchmarks/cache/`` (git-ignored). Every case is timed ``--repeats`` times
-(median of time.perf_counter wall times of ``Simulation(...).run(20)``, including the
-pre-onset equilibria) and its errors are measured against the reference:
+(median of time.perf_counter wall times of ``sim.iterate(20)`` of a constructed Simulation,
+the pre-onset equilibria included) and its errors are measured against the reference:
 
 * ``err_g_end``   relative error of g(R_i, 20)
 * ``err_g_mid``   relative error of g(R_i, 10.5)  (mid-transient, ``h.at(10.5, "g")``)
@@ -216,8 +217,10 @@ def plot(scene, rows, suffix=""):
     fig.suptitle(f"Work-precision, scene {scene} (reference: Radau, rtol 1e-11, 32 nodes/layer)\n"
                  f"lines: Pareto front per method, dots: all cases; {n_fail} failed cases not shown")
     IMG.mkdir(parents=True, exist_ok=True)
-    fig.savefig(IMG / f"work_precision_{scene}{suffix}.png", dpi=110)
+    path = IMG / f"work_precision_{scene}{suffix}.png"
+    fig.savefig(path, dpi=110)
     plt.close(fig)
+    print(f"wrote {path.relative_to(ROOT)}")
 
 
 def write_csv(path, rows):
