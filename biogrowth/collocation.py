@@ -34,6 +34,7 @@ from scipy.linalg import lu_factor, lu_solve
 
 from .errors import BiogrowthError, SolverError, one_line
 from .evolution import GrowthSystem, Rates, _inverse
+from .mechanics import Loads, Model
 
 
 @lru_cache(maxsize=None)
@@ -78,6 +79,7 @@ class Step:
     Y: np.ndarray           # (s, ny)
     q: np.ndarray           # (s, 4)
     rates: Rates            # batched over the stages (fields, gdot, energy, ...)
+    loads: Loads            # the loads at the stage times
 
 
 class Collocation:
@@ -102,7 +104,7 @@ class Collocation:
         self.atol = self.rtol                      # g is of order one
         self.stages = default_stages(rtol) if stages is None else int(stages)
         self.c, self.A, self.legendre = radau_iia(self.stages)
-        self.eq_tol = eq_tol if eq_tol is not None else min(1e-10, max(1e-13, 1e-3 * self.rtol))
+        self.eq_tol = eq_tol if eq_tol is not None else Model.equilibrium_tol(self.rtol)
         # Newton's tolerance, as a fraction of rtol; never below rounding (as in Hairer's RADAU)
         self.newton_tol = max(self.NEWTON_TOL, 10 * np.finfo(float).eps / self.rtol)
         self.status = "running"
@@ -138,14 +140,14 @@ class Collocation:
     # ------------------------------------------------------------------ one step
     def _predict(self, h, lu):
         """The linearly implicit predictor: one Newton step from the step start held constant,
-        ``(I - h A (x) J) Z = h (A 1) (x) udot0``, and ``Y`` on the constraint's tangent.
+        ``(I - h A (x) J) Z = h (A 1) (x) udot0 = h c (x) udot0``, and ``Y`` on the constraint's tangent.
 
         Exact for a linear autonomous ``f``; unlike extrapolating the last step's polynomial it
         stays good when the step grows (the steps here grow by 1.5-4x while the transient decays).
         """
         udot, dydu, dydt = self._start
         s, n = self.stages, len(self.u)
-        Z = lu_solve(lu, h * np.kron(self.A.sum(axis=1), udot), check_finite=False).reshape(s, n)
+        Z = lu_solve(lu, h * np.kron(self.c, udot), check_finite=False).reshape(s, n)
         Y = self.y[None, :] + Z @ dydu.T + (self.c * h)[:, None] * dydt[None, :]
         return Z, Y
 
@@ -265,9 +267,10 @@ class Collocation:
                 retry = True
                 continue
             break
-        self.system.complete(r, self.system.loads(self.t + self.c * h))
+        loads = self.system.loads(self.t + self.c * h)
+        self.system.complete(r, loads)
         q = self.q[None, :] + h * (self.A @ r.book)
-        step = Step(times=self.t + self.c * h, U=U, Y=Y, q=q, rates=r)
+        step = Step(times=self.t + self.c * h, U=U, Y=Y, q=q, rates=r, loads=loads)
         step.times[-1] = self.t + h if h != span else self.t_bound
         self.t, self.u, self.y, self.q = float(step.times[-1]), U[-1].copy(), Y[-1].copy(), q[-1].copy()
         self._tangent(r, len(step.times) - 1)
@@ -281,9 +284,11 @@ class Collocation:
     def _sliver(self) -> Step:
         """The state carried over a gap of rounding size to ``t_bound`` (one stage, nothing integrated)."""
         times = np.array([self.t_bound])
-        r = self.system.evaluate(self.u[None], self.y[None], times)
+        loads = self.system.loads(times)
+        r = self.system.evaluate(self.u[None], self.y[None], times, loads=loads)
         self.t, self.status = self.t_bound, "finished"
-        return Step(times=times, U=self.u[None].copy(), Y=self.y[None].copy(), q=self.q[None].copy(), rates=r)
+        return Step(times=times, U=self.u[None].copy(), Y=self.y[None].copy(), q=self.q[None].copy(), rates=r,
+                    loads=loads)
 
     def _diagnose(self, h):
         """After repeated Newton failures: is there an equilibrium at ``t + h`` for the current ``g``?

@@ -157,7 +157,7 @@ class Simulation:
         loads = Loads.of([load_at(t) for t in times])
         g = np.repeat(self.u[m.dof][None], len(times), axis=0)
         laws, guess = self._laws(t_mid), self._tangent_guess(times, load_at)
-        tol = min(1e-10, max(m.EQUILIBRIUM_TOL, 1e-3 * self.rtol))
+        tol = m.equilibrium_tol(self.rtol)
         fl = m.solve_many(g, loads, laws, guess, tol=tol, fallback=False)
         if fl is None:                        # past a limit point? name the largest reachable pressure
             self.check_reachable(times[-1])
@@ -276,7 +276,7 @@ class Simulation:
             raise InvalidInputError("the homeostatic set point is not known: homeostatic_time was not reached")
         t_mid = 0.5 * (self.t + t_next)
         return GrowthSystem(self.model, self._laws(t_mid), self._load_at(t_mid), self.M_h, self.guess,
-                            tol=min(1e-10, max(1e-14, 1e-3 * self.rtol)))
+                            tol=Model.equilibrium_tol(self.rtol))
 
     def _collocation_step(self, t_next):
         """One step of :class:`Collocation`: all its stages are recorded (its polynomial is the dense output)."""
@@ -292,8 +292,7 @@ class Simulation:
                               f"({self.method})", time=self.t, history=self.history)
         step = solver.step()
         rates = step.rates
-        loads = self._system.loads(step.times)
-        states = self._states(step.times, rates.fields, loads, rates.gdot, rates.energy, step.q)
+        states = self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy, step.q)
         self._step_id += 1
         for state in states:
             self.history.append(state, self._segment, self._step_id)

@@ -164,7 +164,8 @@ def test_a_step_that_starts_at_rest_converges_at_once():
     sim.run(10.0)
     steady = sim.steady_state(10.0)
     system = sim._growth_system(12.0)
-    u = steady["g"][sim.model.dof] if sim.model.n_dof == sim.model.grid.size else steady["g"]
+    assert sim.model.n_dof == sim.model.grid.size          # no shared nodes: the dofs are the nodal g
+    u = steady["g"]
     fl, load = system.equilibrium(u, 10.0)
     col = Collocation(system, 10.0, u, system.unknowns(fl, load.mode), sim.q, 12.0, rtol=1e-6)
     while col.status == "running":
