@@ -44,7 +44,7 @@ def growth_system(scene, nodes):
     sim = bg.Simulation(sc.artery, sc.protocol, homeostatic_time=sc.growth.homeostatic_time,
                         onset_time=sc.growth.onset_time, nodes_per_layer=nodes, rtol=1e-8, method="Radau")
     sim.advance(sc.growth.onset_time)
-    u0 = sim.u.copy()
+    u0 = sim.u[0].copy()
     sim.step(20.0)                                  # builds sim._system for the interval after onset
     system = sim._system
     return system, u0, sc.growth.onset_time, system.model.n_dof

@@ -30,7 +30,6 @@ from functools import lru_cache
 
 import numpy as np
 from numpy.polynomial import legendre as L
-from scipy.linalg import lu_factor, lu_solve
 
 from .errors import BiogrowthError, SolverError, one_line
 from .evolution import GrowthSystem, Rates, _inverse
@@ -72,14 +71,21 @@ def default_stages(rtol: float) -> int:
 
 @dataclass
 class Step:
-    """One accepted step: the stage times (the last is the step end), the states there, the bookkeeping."""
+    """One accepted step of every variant: the stage times (the last is the step end), the states
+    there and the bookkeeping; ``U``, ``Y``, ``q`` are ``(V, s, ...)``, ``rates`` and ``loads`` are
+    batched over the ``V s`` states, variant-major."""
 
     times: np.ndarray       # (s,)
-    U: np.ndarray           # (s, n_dof)
-    Y: np.ndarray           # (s, ny)
-    q: np.ndarray           # (s, 4)
+    U: np.ndarray           # (V, s, n_dof)
+    Y: np.ndarray           # (V, s, ny)
+    q: np.ndarray           # (V, s, 4)
     rates: Rates            # batched over the stages (fields, gdot, energy, ...)
     loads: Loads            # the loads at the stage times
+
+
+def _solve(inverse, rhs):
+    """``inverse @ rhs`` for a batch of matrices ``(V, m, m)`` and vectors ``(V, m)``."""
+    return np.einsum("vij,vj->vi", inverse, rhs)
 
 
 class Collocation:
@@ -89,6 +95,11 @@ class Collocation:
     returns the next accepted :class:`Step`; ``status`` becomes ``"finished"`` at ``t_bound``.
     ``stages`` defaults to :func:`default_stages` of ``rtol``; ``fixed_step`` switches the error
     control off (steps of that length; ``rtol`` then sets only Newton's tolerances).
+
+    With a model of ``V`` variants, ``u0``, ``y0``, ``q0`` are ``(V, ...)`` (one variant may be
+    given without the leading axis): all variants take the same steps, each Newton iteration is
+    one evaluation of every stage of every variant, and the error and Newton's convergence are
+    measured by the worst variant. The linear algebra is block diagonal, one block per variant.
     """
 
     #: Newton stops when its estimated remaining error is below this fraction of the tolerance
@@ -99,7 +110,8 @@ class Collocation:
                  fixed_step=None):
         self.system = system
         self.t, self.t_bound = float(t0), float(t_bound)
-        self.u, self.y, self.q = np.array(u0, dtype=float), np.array(y0, dtype=float), np.array(q0, dtype=float)
+        self.u, self.y, self.q = (np.array(a, dtype=float, ndmin=2) for a in (u0, y0, q0))
+        self.variants = len(self.u)
         self.rtol = float(rtol)
         self.atol = self.rtol                      # g is of order one
         self.stages = default_stages(rtol) if stages is None else int(stages)
@@ -112,33 +124,37 @@ class Collocation:
         self.newton_iterations = 0
         self.rejected = 0
         start = self._jacobian_at(self.t, self.u, self.y)
-        udot = start.udot[0]
+        udot = start.udot
         self._tangent(start, 0)
         self._rate = None                          # Newton's contraction rate in the last step
         # first step: h^s |u''| ~ 1e-2 tolerance, and no more than the time to change u by rtol^(1/s)
         scale = self.atol + self.rtol * np.abs(self.u)
         speed = np.max(np.abs(udot) / np.abs(self.u))
-        curvature = np.max(np.abs(self.J @ udot) / scale)
+        curvature = np.max(np.abs(np.einsum("vij,vj->vi", self.J, udot)) / scale)
         span = self.t_bound - self.t
         self.h = min(span, np.inf if speed == 0 else self.rtol ** (1.0 / self.stages) / speed,
                      np.inf if curvature == 0 else (1e-2 / curvature) ** (1.0 / self.stages))
 
     def _jacobian_at(self, t, u, y):
-        r = self.system.evaluate(u[None], y[None], [t], jac=True)
+        r = self.system.evaluate(u, y, [t], jac=True)
         if not np.all(np.isfinite(r.jac)):
             raise SolverError(f"the growth Jacobian is not finite at t = {t:g} (a law overflowed: check its "
                               f"parameters, k2 especially)", time=t)
-        self.J = r.jac[0]
+        self.J = r.jac                             # (V, n, n)
         self._lu = None
         return r
 
     def _tangent(self, r, k):
-        """Rates at the step start (state ``k`` of rates ``r``): ``udot`` and the tangent of the constraint."""
-        h_inv = _inverse(r.h_y[k:k + 1])[0]
-        self._start = (r.udot[k], -h_inv @ r.h_u[k], -h_inv @ r.h_t[k])
+        """Rates at the step start (state ``k`` of each variant in rates ``r``): ``udot`` and the
+        tangent of the constraint."""
+        per = len(r.udot) // self.variants
+        idx = np.arange(self.variants) * per + k
+        h_inv = _inverse(r.h_y[idx])
+        self._start = (r.udot[idx], -np.einsum("vij,vjn->vin", h_inv, r.h_u[idx]),
+                       -np.einsum("vij,vj->vi", h_inv, r.h_t[idx]))
 
     # ------------------------------------------------------------------ one step
-    def _predict(self, h, lu):
+    def _predict(self, h, inverse):
         """The linearly implicit predictor: one Newton step from the step start held constant,
         ``(I - h A (x) J) Z = h (A 1) (x) udot0 = h c (x) udot0``, and ``Y`` on the constraint's tangent.
 
@@ -146,9 +162,9 @@ class Collocation:
         stays good when the step grows (the steps here grow by 1.5-4x while the transient decays).
         """
         udot, dydu, dydt = self._start
-        s, n = self.stages, len(self.u)
-        Z = lu_solve(lu, h * np.kron(self.c, udot), check_finite=False).reshape(s, n)
-        Y = self.y[None, :] + Z @ dydu.T + (self.c * h)[:, None] * dydt[None, :]
+        V, s, n = self.variants, self.stages, self.u.shape[1]
+        Z = _solve(inverse, (h * self.c[None, :, None] * udot[:, None, :]).reshape(V, s * n)).reshape(V, s, n)
+        Y = self.y[:, None, :] + np.einsum("vsn,vyn->vsy", Z, dydu) + (self.c * h)[None, :, None] * dydt[:, None, :]
         return Z, Y
 
     #: why a step fails, when Newton does not converge (the default reason)
@@ -157,19 +173,21 @@ class Collocation:
 
     def _newton(self, h):
         """Stages ``(Z, Y)``, their rates and the iteration count for a step ``h``, or ``(None, reason)``."""
-        s, n = self.stages, len(self.u)
+        V, s, n = self.variants, self.stages, self.u.shape[1]
         times = self.t + self.c * h
         if self._lu is None or self._lu[0] != h:
-            self._lu = (h, lu_factor(np.eye(s * n) - h * np.kron(self.A, self.J), check_finite=False))
-        lu = self._lu[1]
-        Z, Y = self._predict(h, lu)
-        scale = self.atol + self.rtol * np.abs(self.u)
+            blocks = np.einsum("ij,vab->viajb", self.A, self.J).reshape(V, s * n, s * n)
+            self._lu = (h, np.linalg.inv(np.eye(s * n) - h * blocks))
+        inverse = self._lu[1]
+        Z, Y = self._predict(h, inverse)
+        scale = self.atol + self.rtol * np.abs(self.u)[:, None, :]
         eta, norm_prev, theta = None, None, None
         rate = self._rate
         for it in range(self.MAX_NEWTON + 1):
             try:
                 with np.errstate(all="ignore"):
-                    r = self.system.evaluate(self.u[None, :] + Z, Y, times, complete=False)
+                    r = self.system.evaluate((self.u[:, None, :] + Z).reshape(V * s, n), Y.reshape(V * s, -1),
+                                             times, complete=False)
             except (FloatingPointError, BiogrowthError) as err:
                 return None, one_line(err) or type(err).__name__
             self.newton_iterations += 1
@@ -181,13 +199,13 @@ class Collocation:
                 break
             h_inv = _inverse(r.h_y)
             corr = np.einsum("bij,bj->bi", h_inv, r.h)
-            Ft = r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)
-            rhs = -(Z - h * (self.A @ Ft)).ravel()
+            Ft = (r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)).reshape(V, s, n)
+            rhs = -(Z - h * np.einsum("ij,vjn->vin", self.A, Ft)).reshape(V, s * n)
             if not np.all(np.isfinite(rhs)):
                 return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
                               "and their parameters, k2 especially")
-            dZ = lu_solve(lu, rhs, check_finite=False).reshape(s, n)
-            dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ)))
+            dZ = _solve(inverse, rhs).reshape(V, s, n)
+            dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ.reshape(V * s, n))))
             if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
                 break
             norm = float(np.max(np.abs(dZ) / scale))
@@ -199,8 +217,8 @@ class Collocation:
             else:                                  # first iteration: the last step's contraction rate
                 eta = rate / (1.0 - rate) * norm if rate is not None else (0.0 if norm == 0 else None)
             norm_prev = norm
-            Z, Y = Z + dZ, Y + dY
-            if np.any(Y[:, 0] <= 0) or (Y.shape[1] > 1 and np.any(Y[:, 1] <= 0)):
+            Z, Y = Z + dZ, Y + dY.reshape(Y.shape)
+            if np.any(Y[..., 0] <= 0) or (Y.shape[-1] > 1 and np.any(Y[..., 1] <= 0)):
                 break
         return None, self.NO_CONVERGENCE
 
@@ -214,7 +232,7 @@ class Collocation:
         odd/even alternation does not fool it), capped at one. The estimate scales like
         ``h^(s+1)`` (the controller's exponent). With fewer than four stages: ``|a_s|``.
         """
-        a = np.abs(self.legendre @ np.vstack([self.u[None, :], U]))
+        a = np.abs(np.einsum("kj,vjn->kvn", self.legendre, np.concatenate([self.u[:, None, :], U], axis=1)))
         s = self.stages
         if s < 4:                                  # too few coefficients for a rate: |a_s| (conservative)
             est = a[s]
@@ -222,7 +240,7 @@ class Collocation:
             rho = np.sqrt(np.maximum(a[s], a[s - 1]) / np.maximum(np.maximum(a[s - 2], a[s - 3]), 1e-300))
             rho = np.minimum(rho, 1.0)
             est = np.maximum(a[s], a[s - 1] * rho) * rho
-        return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(U[-1])))))
+        return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(U[:, -1])))))
 
     def step(self) -> Step:
         """Take one accepted step (shrinking it until Newton converges and the error is below ``rtol``)."""
@@ -257,7 +275,7 @@ class Collocation:
                 retry = True
                 continue
             Z, Y, r, iterations = out
-            U = self.u[None, :] + Z
+            U = self.u[:, None, :] + Z
             err = 0.0 if self.fixed_step is not None else self.error(U)
             factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / (self.stages + 1))))
             if err > 1.0:
@@ -269,10 +287,10 @@ class Collocation:
             break
         loads = self.system.loads(self.t + self.c * h)
         self.system.complete(r, loads)
-        q = self.q[None, :] + h * (self.A @ r.book)
+        q = self.q[:, None, :] + h * np.einsum("ij,vjb->vib", self.A, r.book.reshape(self.variants, self.stages, -1))
         step = Step(times=self.t + self.c * h, U=U, Y=Y, q=q, rates=r, loads=loads)
         step.times[-1] = self.t + h if h != span else self.t_bound
-        self.t, self.u, self.y, self.q = float(step.times[-1]), U[-1].copy(), Y[-1].copy(), q[-1].copy()
+        self.t, self.u, self.y, self.q = float(step.times[-1]), U[:, -1].copy(), Y[:, -1].copy(), q[:, -1].copy()
         self._tangent(r, len(step.times) - 1)
         self.h = h * factor
         if self.t >= self.t_bound:
@@ -285,16 +303,20 @@ class Collocation:
         """The state carried over a gap of rounding size to ``t_bound`` (one stage, nothing integrated)."""
         times = np.array([self.t_bound])
         loads = self.system.loads(times)
-        r = self.system.evaluate(self.u[None], self.y[None], times, loads=loads)
+        r = self.system.evaluate(self.u, self.y, times, loads=loads)
         self.t, self.status = self.t_bound, "finished"
-        return Step(times=times, U=self.u[None].copy(), Y=self.y[None].copy(), q=self.q[None].copy(), rates=r,
-                    loads=loads)
+        return Step(times=times, U=self.u[:, None].copy(), Y=self.y[:, None].copy(), q=self.q[:, None].copy(),
+                    rates=r, loads=loads)
 
     def _diagnose(self, h):
         """After repeated Newton failures: is there an equilibrium at ``t + h`` for the current ``g``?
 
         Solved alone (with bracketing), a load beyond the limit point of the pressure-radius
         curve raises :class:`NoEquilibriumError` naming both pressures, instead of the steps
-        shrinking towards it for ever.
+        shrinking towards it for ever. In a batch of variants the failing one is not known: the
+        batch stops with a :class:`SolverError` (run the variants alone for the reason).
         """
-        self.system.equilibrium(self.u, self.t + h)
+        if self.variants > 1:
+            raise SolverError(f"a batch of {self.variants} variants cannot be stepped beyond t = {self.t:g} "
+                              f"(step {h:.1e}): {self.NO_CONVERGENCE}", time=self.t)
+        self.system.equilibrium(self.u[0], self.t + h)

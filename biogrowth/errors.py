@@ -66,11 +66,14 @@ class NoEquilibriumError(BiogrowthError):
 
 
 class SolverError(BiogrowthError):
-    """The time integration cannot go on; ``time`` is where it stopped and ``history`` what it kept."""
+    """The time integration cannot go on; ``time`` is where it stopped and ``history`` what it kept.
 
-    def __init__(self, message, *, time=None, history=None):
+    In a batch of variants, ``variants`` lists the ones known to have failed (None: not known which).
+    """
+
+    def __init__(self, message, *, time=None, history=None, variants=None):
         super().__init__(message)
-        self.time, self.history = time, history
+        self.time, self.history, self.variants = time, history, variants
 
 
 # ---------------------------------------------------------------------------- input checks

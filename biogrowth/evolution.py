@@ -22,6 +22,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .errors import SolverError
+from .constitutive import expand
 from .mechanics import TWO_PI, Fields, Loads, Model, _batch
 
 N_BOOK = 4
@@ -70,6 +71,10 @@ def _inverse(A):
 class GrowthSystem:
     """``du/dt = f(u, t)`` for one interval, equilibrium ``h(u, y, t) = 0`` for ``y = (s[, lam])``.
 
+    ``growth`` are the layers' growth energies frozen on the interval, ``load_at(t)`` the
+    :class:`Loads` at ``t``, one per variant of the model (a :class:`Load` for one variant will do),
+    ``M_h`` the set point ``(V, N)``.
+
     :meth:`rates` eliminates the equilibrium by Newton at every call (the ODE that scipy's
     integrators see); :meth:`evaluate` gives the rates and the constraint with its derivatives
     at given ``(u, y)`` for a batch of states, so that an integrator can solve stages and
@@ -78,26 +83,34 @@ class GrowthSystem:
 
     def __init__(self, model: Model, growth, load_at, M_h, guess, tol=None):
         self.model, self.growth, self.load_at = model, growth, load_at
-        self.M_h = np.asarray(M_h)
+        V, grid = model.variants, model.grid
+        self.M_h = np.asarray(M_h, dtype=float).reshape(V, grid.size)      # one set point per variant
         self.guess = [float(guess[0]), float(guess[1])]
         self.tol = tol
         # first-order predictor of the equilibrium unknowns: y(u, t) ~ y0 + dy/du (u - u0) + dy/dt (t - t0)
         self._pred = None
-        grid = model.grid
         self._layers = list(zip(model.artery, grid.slices, grid.D))
         self._P = np.zeros((grid.size, model.n_dof))
         self._P[np.arange(grid.size), model.dof] = 1.0
-        moduli = [layer.dissipation.quadratic_modulus for layer in model.artery]
-        self._K = (np.concatenate([np.full(s.stop - s.start, k) for k, s in zip(moduli, grid.slices)])
-                   if all(k is not None for k in moduli) else None)
+        moduli = [law.quadratic_modulus for law in model.dissipation]
+        self._K = (np.concatenate([np.broadcast_to(np.reshape(k, (-1, 1)), (V, s.stop - s.start))
+                                   for k, s in zip(moduli, grid.slices)], axis=1)
+                   if all(k is not None for k in moduli) else None)      # (V, N)
+
+    def per_state(self, a, B):
+        """A per-variant array ``(V, ...)`` repeated for a batch of ``B`` states (variant-major); with
+        one variant it is returned as it is, ``(1, ...)``, and broadcasts."""
+        V = self.model.variants
+        return a if V == 1 or V == B else np.repeat(a, B // V, axis=0)
 
     # -------------------------------------------------------------- helpers
     def g_of(self, u):
         return u[..., self.model.dof]
 
     def unknowns(self, fl, mode):
-        """The equilibrium unknowns ``y`` of fields ``fl``: ``(s,)`` under stretch control, else ``(s, lam)``."""
-        return np.array([fl.s]) if mode == "stretch" else np.array([fl.s, fl.lam])
+        """The equilibrium unknowns ``y`` of fields ``fl``: ``(s,)`` under stretch control, else ``(s, lam)``
+        (with a leading batch axis for batched fields)."""
+        return np.stack([fl.s] if mode == "stretch" else [fl.s, fl.lam], axis=-1)
 
     def loads(self, times) -> Loads:
         """The loads at ``times`` within the interval (the protocol is linear there)."""
@@ -110,9 +123,11 @@ class GrowthSystem:
                               f"max {np.max(g):.3g}); tighten rtol or check the growth parameters", time=t)
 
     def equilibrium(self, u, t, derivatives="y"):
+        """The equilibrium of one state ``u`` at ``t`` (one variant), from a predicted guess."""
         g = self.g_of(u)
         self.check_growth(g, t)
         load = self.load_at(t)
+        load = load[0] if isinstance(load, Loads) else load
         guess = self.guess
         if self._pred is not None:
             u0, t0, y0, dydu, dydt = self._pred
@@ -129,10 +144,10 @@ class GrowthSystem:
         B, N = g.shape
         T, e_grad = np.zeros((B, N)), np.zeros((B, N))
         dT = np.zeros((B, N, N)) if jac else None
-        for layer, s, D in self._layers:
-            kh = layer.growth_energy.kappa_hat
-            if kh == 0:
+        for layer, law, (_, s, D) in zip(m.artery, self.growth, self._layers):
+            if layer.growth_energy.kappa_hat == 0:
                 continue
+            kh = self.per_state(np.reshape(law.kappa_hat, (-1, 1)), B)      # (1, 1) or (B, 1)
             gs = g[:, s]
             gR = gs @ D.T
             kappa = m.grid.w[s] * kh * gs ** 3 * m.flux_factor[s]
@@ -149,24 +164,29 @@ class GrowthSystem:
         ``sum omega phi''`` per dof and ``phi'`` per node. Given ``gdot``, just ``phi'(gdot)``.
         """
         m, dof, P = self.model, self.model.dof, self._P
+        n_states = omega.shape[0] if gdot is None else gdot.shape[0]
+        per = n_states // m.variants
+        K = None if self._K is None else self.per_state(self._K, n_states)
+        laws = [(expand(law, per * (s.stop - s.start)), s) for law, (_, s, _) in zip(m.dissipation, self._layers)]
+
         if gdot is not None:
-            if self._K is not None:
-                return self._K * gdot
+            if K is not None:
+                return K * gdot
             force = np.empty_like(gdot)
-            for layer, s, _ in self._layers:
-                force[:, s] = layer.dissipation.force(gdot[:, s])
+            for law, s in laws:
+                force[:, s] = law.force(gdot[:, s].ravel()).reshape(n_states, -1)
             return force
-        if self._K is not None:                     # phi = K/2 gdot^2: phi' is linear
-            Kd = (omega * self._K) @ P
+        if K is not None:                           # phi = K/2 gdot^2: phi' is linear
+            Kd = (omega * K) @ P
             x = B / Kd
-            return x, Kd, self._K * x[:, dof]
+            return x, Kd, K * x[:, dof]
         stiff = np.empty_like(omega)
 
         def assemble(x):
             force = np.empty_like(omega)
-            for layer, s, _ in self._layers:
-                force[:, s] = layer.dissipation.force(x[:, dof[s]])
-                stiff[:, s] = layer.dissipation.stiffness(x[:, dof[s]])
+            for law, s in laws:
+                force[:, s] = law.force(x[:, dof[s]].ravel()).reshape(n_states, -1)
+                stiff[:, s] = law.stiffness(x[:, dof[s]].ravel()).reshape(n_states, -1)
             return (omega * force) @ P, (omega * stiff) @ P, force
 
         x = np.zeros_like(B)
@@ -206,7 +226,7 @@ class GrowthSystem:
         else:
             fl = _batch(fields)
         omega = m.grid.w * fl.dvdR
-        F = fl.force - self.M_h
+        F = fl.force - self.per_state(self.M_h, len(g))
         T, dT, _ = self._gradient(g, jac)
         udot, Kd, phi1 = self._invert(omega, (omega * F - T) @ self._P)
         if not np.all(np.isfinite(udot)):
@@ -245,7 +265,7 @@ class GrowthSystem:
         r.book = np.stack([
             np.pi * fl.lam * loads.p_i * r.sdot + fl.N * r.lamdot,
             TWO_PI * np.einsum("bn,bn->b", omega, phi1 * gdot),
-            TWO_PI * np.einsum("bn,bn->b", omega, -self.M_h * gdot),
+            TWO_PI * np.einsum("bn,bn->b", omega, -self.per_state(self.M_h, len(g)) * gdot),
             TWO_PI * np.einsum("bn,bn->b", omega, 3.0 * gdot / g * W),
         ], axis=-1)
         r.energy = TWO_PI * np.einsum("bn,bn->b", omega, W)

@@ -32,7 +32,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from .artery import Artery
-from .errors import NoEquilibriumError
+from .constitutive import expand, stack
+from .errors import InvalidInputError, NoEquilibriumError, SolverError
 from .kinematics import (CylindricalInvariants, dI_dg_fixed_F, log_stretches, principal_stress,
                          stress_hessian)
 from .protocol import Load
@@ -58,11 +59,14 @@ class Loads:
         return cls(mode, *([getattr(ld, k) for ld in loads] for k in ("p_i", "dp_i", "value", "rate")))
 
     @classmethod
-    def linear(cls, load: Load, dt) -> Loads:
-        """``load`` carried along its rates to the times ``t + dt`` (exact within one linear piece)."""
-        dt = np.asarray(dt, dtype=float)
-        return cls(load.mode, load.p_i + load.dp_i * dt, np.full(dt.shape, load.dp_i),
-                   load.value + load.rate * dt, np.full(dt.shape, load.rate))
+    def linear(cls, base, dt) -> Loads:
+        """``base`` (a :class:`Load`, or one per variant) carried along its rates to the times
+        ``t + dt`` (exact within one linear piece); variant-major: all times of a variant together."""
+        base = base if isinstance(base, Loads) else cls.of([base])
+        dt = np.tile(np.asarray(dt, dtype=float), len(base))
+        k = len(dt) // len(base)
+        p, dp, v, rate = (np.repeat(a, k) for a in (base.p_i, base.dp_i, base.value, base.rate))
+        return cls(base.mode, p + dp * dt, dp, v + rate * dt, rate)
 
     def __len__(self):
         return len(self.p_i)
@@ -159,17 +163,43 @@ class Fields:
         return _take(self, k)
 
 
+def _same_shape(arteries):
+    """Variants batch together when they differ only in the laws' batch parameters."""
+    first = arteries[0]
+    for k, other in enumerate(arteries[1:], 1):
+        same = len(other) == len(first) and all(
+            a.name == b.name and a.inner_radius == b.inner_radius and a.outer_radius == b.outer_radius
+            and a.omega1.to_scene() == b.omega1.to_scene() and a.omega2.to_scene() == b.omega2.to_scene()
+            for a, b in zip(first, other))
+        if not same:
+            raise InvalidInputError(f"variant {k} differs from variant 0 in its layers, radii or eigenstrains; "
+                                    "a batch of variants shares its geometry (run such variants separately)")
+
+
 class Model:
     """An :class:`Artery` on a :class:`RadialGrid`: node arrays and the equilibrium maps.
 
     :meth:`fields` and :meth:`local` are vectorised over nodes and over a batch of states
     (``g`` of shape ``(B, N)``): one call serves all stages of a time step, or all output times.
+
+    ``artery`` may be a list of arteries of one shape (same layers, radii and eigenstrains; laws
+    that differ only in their ``batch_parameters``): the *variants* of a parameter study. A batch
+    of states then holds ``B / variants`` states of each variant, variant-major, and each state
+    is evaluated with its own variant's parameters (:mod:`biogrowth.constitutive.batch`).
     """
 
-    def __init__(self, artery: Artery, nodes_per_layer):
+    def __init__(self, artery, nodes_per_layer):
+        arteries = [artery] if isinstance(artery, Artery) else list(artery)
+        _same_shape(arteries)
+        artery = arteries[0]
         if np.ndim(nodes_per_layer) == 0:
             nodes_per_layer = [int(nodes_per_layer)] * len(artery)
-        self.artery = artery
+        self.artery, self.arteries, self.variants = artery, arteries, len(arteries)
+        # the laws of every variant, stacked (the artery's own laws when there is one variant)
+        self.elastic = [stack(a.layers[i].elastic for a in arteries) for i in range(len(artery))]
+        self.dissipation = [stack(a.layers[i].dissipation for a in arteries) for i in range(len(artery))]
+        for i in range(len(artery)):               # growth laws are stacked per interval; check them now
+            stack(a.layers[i].growth_energy for a in arteries)
         self.nodes_per_layer = [int(n) for n in nodes_per_layer]
         self.grid = RadialGrid.build(artery.radii, self.nodes_per_layer)
         R = self.grid.R
@@ -194,6 +224,10 @@ class Model:
         self.n_dof = next_dof
         self.coupled = any(layer.growth_energy.kappa_hat > 0 for layer in artery)
 
+    def growth_laws(self, t):
+        """The growth energy of each layer as it holds just after ``t``, stacked over the variants."""
+        return [stack(a.layers[i].growth_energy.frozen(t) for a in self.arteries) for i in range(len(self.artery))]
+
     # ------------------------------------------------------------------ local response
     def local(self, e, g, growth, second=True) -> Local:
         """Constitutive response per node; ``growth`` is one (frozen) growth energy per layer.
@@ -202,14 +236,16 @@ class Model:
         points of the batch at once, as ``(9, B n)`` invariants.
         """
         B, N = g.shape
+        per_variant = B // self.variants          # states of each variant in the batch
         W, M_el, psi_g = np.empty((B, N)), np.empty((B, N)), np.empty((B, N))
         sig = np.empty((B, 3, N))
         Wi_all = np.empty((B, 9, N))
         if second:
             dtau = np.empty((B, 2, 2, N))
             tau_g, psi_ge, psi_gg = np.zeros((B, 2, N)), np.zeros((B, 2, N)), np.empty((B, N))
-        for layer, kin, gl, s in zip(self.artery, self.kinematics, growth, self.grid.slices):
+        for elastic, kin, gl, s in zip(self.elastic, self.kinematics, growth, self.grid.slices):
             n = s.stop - s.start
+            elastic, gl = expand(elastic, per_variant * n), expand(gl, per_variant * n)
 
             def back(x):                                 # (..., B n) -> (B, ..., n)
                 lead = x.ndim - 1
@@ -219,7 +255,7 @@ class Model:
             gs = g[:, s].reshape(B * n)
             I, G, H = kin.evaluate(el, second)
             used = kin.used                              # the solver contracts over these rows only
-            We, Wi, Wij = layer.elastic.derivatives(I, second)
+            We, Wi, Wij = elastic.derivatives(I, second)
             W[:, s] = back(We + gl.energy(gs, I))
             if gl.depends_on_invariants:
                 Wi = Wi + gl.dI(gs, I)
@@ -409,6 +445,13 @@ class Model:
             return fl
         if not fallback:
             return None
+        if self.variants > 1:                      # the bracketing fallback solves one variant at a time
+            per = B // self.variants
+            bad = sorted({int(k) // per for k in np.flatnonzero(~done)})
+            where = "" if time is None else f" at t = {float(np.min(np.asarray(time)[~done])):g}"
+            raise SolverError(f"the batched equilibrium did not converge{where} for variant(s) {bad}; run them "
+                              f"alone for the reason", time=None if time is None else float(np.min(time)),
+                              variants=bad)
         s = np.exp(x)
         for k in np.flatnonzero(~done):
             start = (float(np.broadcast_to(guess[0], (B,))[k]), float(np.broadcast_to(guess[1], (B,))[k]))
@@ -445,6 +488,8 @@ class Model:
         the pressure-radius curve, which also finds the limit point when the pressure is
         beyond it (:class:`NoEquilibriumError` names both pressures).
         """
+        if self.variants > 1:
+            raise ValueError("Model.solve solves one state of one variant; use solve_many for a batch of variants")
         s, lam = guess
         if load.mode == "stretch":
             lam = load.value

@@ -277,11 +277,14 @@ class Scene:
         return scene_dict(self.name, self.artery, self.protocol, self.growth.homeostatic_time,
                           self.growth.onset_time, **self.run.model_dump())
 
+    def settings(self) -> dict:
+        """The keyword arguments of :class:`Simulation` that the scene's ``growth`` and ``run`` ask for."""
+        return dict(homeostatic_time=self.growth.homeostatic_time, onset_time=self.growth.onset_time,
+                    nodes_per_layer=self.run.nodes_per_layer, rtol=self.run.rtol, method=self.run.method,
+                    output_times=self.run.output_times, end_time=self.run.end_time)
+
     def simulation(self) -> Simulation:
-        return Simulation(self.artery, self.protocol, homeostatic_time=self.growth.homeostatic_time,
-                          onset_time=self.growth.onset_time, nodes_per_layer=self.run.nodes_per_layer,
-                          rtol=self.run.rtol, method=self.run.method, output_times=self.run.output_times,
-                          end_time=self.run.end_time)
+        return Simulation(self.artery, self.protocol, **self.settings())
 
 
 def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset_time, **run) -> dict:

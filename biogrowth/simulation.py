@@ -18,7 +18,7 @@ from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 from .artery import Artery
 from .errors import BiogrowthError, InvalidInputError, SolverError, check_integer, check_number
 from .collocation import Collocation
-from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem
+from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem, _inverse
 from .history import History, State
 from .mechanics import TWO_PI, Loads, Model, _batch
 from .protocol import Protocol
@@ -42,6 +42,14 @@ class Simulation:
 
     ``nodes_per_layer="auto"`` chooses the resolution from the scene and ``rtol``
     (:func:`choose_nodes`); ``end_time`` is then the time whose load it resolves.
+
+    **Variants.** ``artery`` may be a list of ``V`` arteries of one shape and ``protocol`` a list
+    of ``V`` protocols (or one for all): the variants of a parameter study, advanced together by
+    the collocation integrator -- every evaluation serves every variant, the steps are common
+    and set by the worst variant. There is then one :class:`History` per variant
+    (``histories``); ``step``, ``advance`` and ``steady_state`` return one state per variant and
+    ``run`` the list of histories. Variants share the geometry, the law classes and their
+    switches (:mod:`biogrowth.constitutive.batch`), the axial mode and the event times.
     """
 
     def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
@@ -55,6 +63,22 @@ class Simulation:
                 f"growth times must satisfy 0 <= homeostatic_time <= onset_time; got {t_h}, {t_on}")
         if method not in METHODS:
             raise InvalidInputError(f"method must be one of {sorted(METHODS)}; got {method!r}")
+        arteries = [artery] if isinstance(artery, Artery) else list(artery)
+        protocols = [protocol] * len(arteries) if isinstance(protocol, Protocol) else list(protocol)
+        V = len(arteries)
+        if V == 0 or len(protocols) != V:
+            raise InvalidInputError(f"a batch of variants needs one protocol per artery (or one for all); got "
+                                    f"{len(arteries)} arteries and {len(protocols)} protocols")
+        if V > 1:
+            if method != "collocation":
+                raise InvalidInputError(f"a batch of variants is integrated by method 'collocation'; got {method!r}")
+            if isinstance(nodes_per_layer, str):
+                raise InvalidInputError("nodes_per_layer='auto' chooses a count per scene; give a batch of "
+                                        "variants a count", key="nodes_per_layer")
+            shape = {(p.mode, p.force_control_from) for p in protocols}
+            if len(shape) > 1:
+                raise InvalidInputError(f"the variants of a batch share their axial control; got {sorted(shape)}")
+        artery, protocol = arteries[0], protocols[0]
         rtol = check_number(rtol, "rtol", ge=1e-14, lt=1)
         if not isinstance(nodes_per_layer, str):          # 'auto' is checked below
             counts = [nodes_per_layer] * len(artery) if np.ndim(nodes_per_layer) == 0 else list(nodes_per_layer)
@@ -67,6 +91,7 @@ class Simulation:
                                     key="output_times")
         output_times = [check_number(t, "output_times", ge=0) for t in output_times]
         self.artery, self.protocol = artery, protocol
+        self.arteries, self.protocols, self.variants = arteries, protocols, V
         self.homeostatic_time, self.onset_time = t_h, t_on
         self.rtol, self.method = float(rtol), method
         self.output_times = sorted(float(t) for t in output_times)
@@ -78,15 +103,18 @@ class Simulation:
                 raise InvalidInputError(f"nodes_per_layer must be a count, a list of counts or 'auto'; "
                                         f"got {nodes_per_layer!r}")
             nodes_per_layer = choose_nodes(artery, protocol, t_h, t_on, self.end_time or t_on, self.rtol)
-        self.model = Model(artery, nodes_per_layer)
+        self.model = Model(arteries, nodes_per_layer)
         m = self.model
-        self.history = History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
-                               meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer,
-                                     "output_times": self.output_times})
+        #: one History per variant; ``history`` is the only one when there is one variant
+        self.histories = [History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
+                                  meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer,
+                                        "output_times": self.output_times}) for _ in range(V)]
+        self.history = self.histories[0] if V == 1 else None
         self.t = 0.0
-        self.u = np.ones(m.n_dof)
-        self.q = np.zeros(N_BOOK)
-        self.guess = (artery.inner_radius ** 2, 1.0)
+        # the state of every variant: g's degrees of freedom (V, n_dof), the bookkeeping (V, 4), (s, lam)
+        self.u = np.ones((V, m.n_dof))
+        self.q = np.zeros((V, N_BOOK))
+        self.guess = (np.full(V, artery.inner_radius ** 2), np.ones(V))
         self.M_h = None
         self.N_frozen = None
         self.steps = 0
@@ -102,20 +130,34 @@ class Simulation:
     # ------------------------------------------------------------------ events and loads
     def events(self, t_end):
         times = {0.0, self.homeostatic_time, self.onset_time, float(t_end)}
-        times |= set(self.protocol.breakpoints) | set(self.output_times)
-        for layer in self.artery:
-            times |= set(layer.growth_energy.breakpoints())
+        times |= set(self.output_times)
+        for protocol, artery in zip(self.protocols, self.arteries):
+            times |= set(protocol.breakpoints)
+            for layer in artery:
+                times |= set(layer.growth_energy.breakpoints())
         return sorted(t for t in times if 0.0 <= t <= t_end)
 
     def _laws(self, t_mid):
-        return [layer.growth_energy.frozen(t_mid) for layer in self.artery]
+        return self.model.growth_laws(t_mid)
+
+    def _loads(self, times, t_mid) -> Loads:
+        """The loads of every variant at ``times`` (variant-major), with the rates of the piece at ``t_mid``."""
+        held = [None] * self.variants if self.N_frozen is None else self.N_frozen
+        return Loads.of([p.load(t, t_mid, None if f is None else float(f))
+                         for p, f in zip(self.protocols, held) for t in times])
 
     def _load_at(self, t_mid):
-        return lambda t: self.protocol.load(t, t_mid, self.N_frozen)
+        return lambda t: self._loads([t], t_mid)
+
+    def _one(self, states):
+        """The state of each variant: a :class:`State`, or a list of them for a batch of variants."""
+        return states[0] if self.variants == 1 else states
 
     # ------------------------------------------------------------------ recording
     def _states(self, times, fl, loads, gdot, energy, book):
-        """The :class:`State` at each of ``times`` from batched fields; ``book`` are the bookkeeping integrals."""
+        """The :class:`State` of each of the ``V len(times)`` batched fields (variant-major: the
+        state ``b`` is variant ``b // len(times)`` at ``times[b % len(times)]``); ``book`` are the
+        bookkeeping integrals."""
         m = self.model
         loc = fl.local
         r = fl.r
@@ -128,7 +170,8 @@ class Simulation:
                              + fl.M.sum(1) + gdot.sum(1) + fl.g.sum(1) + fl.N + fl.lam + np.asarray(energy)
                              + np.sum(book, 1))
         out = []
-        for k, t in enumerate(times):
+        for k in range(len(g)):
+            t = times[k % len(times)]
             values = {
                 "t": float(t), "p_i": float(loads.p_i[k]), "r_i": float(r[k, 0]), "r_o": float(r[k, -1]),
                 "lam": float(fl.lam[k]), "N": float(fl.N[k]), "thickness": float(r[k, -1] - r[k, 0]),
@@ -141,62 +184,72 @@ class Simulation:
             thick = {layer.name: float(r[k, s.stop - 1] - r[k, s.start]) for layer, s in zip(self.artery, m.grid.slices)}
             if not finite[k]:
                 bad = [key for key, v in values.items() if not np.all(np.isfinite(v))]
-                raise SolverError(f"non-finite {', '.join(bad)} at t = {t:g}; the history up to the last "
-                                  f"good state is kept", time=t, history=self.history)
+                variant = f" in variant {k // len(times)}" if self.variants > 1 else ""
+                raise SolverError(f"non-finite {', '.join(bad)} at t = {t:g}{variant}; the history up to the last "
+                                  f"good state is kept", time=t, history=self.history,
+                                  variants=[k // len(times)] if self.variants > 1 else None)
             out.append(State(values, thick))
         return out
 
-    def _state(self, t, fl, load, gdot, energy, book):
-        """The :class:`State` at ``t`` from the fields of one state."""
-        return self._states([t], _batch(fl), Loads.of([load]), gdot[None], [energy], np.asarray(book)[None])[0]
+    def _record(self, states, step=-1):
+        """Append batched states (variant-major) to each variant's history; returns the last of each."""
+        per = len(states) // self.variants
+        for k, state in enumerate(states):
+            self.histories[k // per].append(state, self._segment, step)
+        return self._one(states[per - 1::per])
+
+    def _last_of(self, n):
+        """Indices of the last state of each variant in a batch of ``V n`` states."""
+        return np.arange(self.variants) * n + n - 1
 
     def _record_equilibria(self, times, t_mid):
         """Equilibria at ``times`` (one batched solve) with ``g`` as it is (no growth before onset)."""
-        m = self.model
-        load_at = self._load_at(t_mid)
-        loads = Loads.of([load_at(t) for t in times])
-        g = np.repeat(self.u[m.dof][None], len(times), axis=0)
-        laws, guess = self._laws(t_mid), self._tangent_guess(times, load_at)
+        m, k = self.model, len(times)
+        loads = self._loads(times, t_mid)
+        g = np.repeat(self.u[:, m.dof], k, axis=0)
+        laws, guess = self._laws(t_mid), self._tangent_guess(times, self._load_at(t_mid))
         tol = m.equilibrium_tol(self.rtol)
         fl = m.solve_many(g, loads, laws, guess, tol=tol, fallback=False)
         if fl is None:                        # past a limit point? name the largest reachable pressure
-            self.check_reachable(times[-1])
-            fl = m.solve_many(g, loads, laws, guess, tol=tol, time=list(times))
+            if self.variants == 1:
+                self.check_reachable(times[-1])
+            fl = m.solve_many(g, loads, laws, guess, tol=tol, time=np.tile(times, self.variants))
         energy = TWO_PI * np.einsum("n,bn->b", m.grid.w, fl.local.W * fl.dvdR)
         if self._E0 is None:
-            self._E0 = energy[0]
-        book = np.zeros((len(times), N_BOOK))
-        book[:, 0] = energy - self._E0       # elastic loading: the external work is the energy stored
-        states = self._states(times, fl, loads, np.zeros_like(g), energy, book)
-        for state in states:
-            self.history.append(state, self._segment)
-        last = fl.take(len(times) - 1)
-        self._last = _batch(last)
-        self.guess = (last.s, last.lam)
+            self._E0 = energy[::k].copy()
+        book = np.zeros((len(g), N_BOOK))
+        book[:, 0] = energy - np.repeat(self._E0, k)     # elastic loading: the external work is the energy stored
+        last = self._record(self._states(times, fl, loads, np.zeros_like(g), energy, book))
+        ends = self._last_of(k)
+        self._last = fl.take(ends)
+        self.guess = (self._last.s, self._last.lam)
         self.t = float(times[-1])
-        self.q = book[-1].copy()
-        self._on_event(self.t, last)
-        return states[-1]
+        self.q = book[ends]
+        self._on_event(self.t, self._last)
+        return last
 
     def _tangent_guess(self, times, load_at):
-        """``(s, lam)`` at ``times`` along the tangent of the equilibrium path at the last equilibrium."""
-        s0, lam0 = self.guess
-        guess = np.full(len(times), s0), np.full(len(times), lam0)
+        """``(s, lam)`` of every variant at ``times`` (variant-major) along the tangent of the
+        equilibrium path at the last equilibrium."""
+        s0, lam0 = (np.repeat(a, len(times)) for a in self.guess)
+        guess = s0, lam0
         if self._last is not None:
-            _, h_y, _, h_t, _ = self.model.constraint(self._last, Loads.of([load_at(self.t)]))
-            dydt = -np.linalg.solve(h_y[0], h_t[0])
-            dt = np.asarray(times, dtype=float) - self.t
-            trial = (s0 + dt * dydt[0], lam0 + dt * dydt[1] if len(dydt) > 1 else guess[1])
+            _, h_y, _, h_t, _ = self.model.constraint(self._last, load_at(self.t))
+            dydt = -np.einsum("vij,vj->vi", _inverse(h_y), h_t)
+            dt = np.tile(np.asarray(times, dtype=float) - self.t, self.variants)
+            rate = np.repeat(dydt, len(times), axis=0)
+            trial = (s0 + dt * rate[:, 0], lam0 + dt * rate[:, 1] if rate.shape[1] > 1 else lam0)
             if np.all(trial[0] > 0) and np.all(trial[1] > 0):
                 guess = trial
         return guess
 
     def _on_event(self, t, fl):
+        """At the homeostatic time the set point ``M_h`` (V, N) is frozen, at ``force_control_from`` the wall force."""
         if t == self.homeostatic_time and self.M_h is None:
             self.M_h = fl.M.copy()
         fc = self.protocol.force_control_from
         if fc is not None and t == fc and self.N_frozen is None:
-            self.N_frozen = fl.N
+            self.N_frozen = fl.N.copy()
 
     # ------------------------------------------------------------------ stepping
     def step(self, t_end):
@@ -238,7 +291,7 @@ class Simulation:
             return self._collocation_step(t_next)
         if self._solver is None:
             self._system = self._growth_system(t_next)
-            y0 = np.concatenate([self.u, self.q])
+            y0 = np.concatenate([self.u[0], self.q[0]])
             escale = max(abs(self.history["energy"][-1]), 1e-30)
             atol = np.concatenate([np.full(n, self.rtol), np.full(N_BOOK, 1e-3 * self.rtol * escale)])
             kwargs = dict(rtol=self.rtol, atol=atol)
@@ -258,16 +311,17 @@ class Simulation:
                               f"to there is kept (try a smaller rtol or an implicit method: 'collocation', 'BDF', 'Radau')",
                               time=solver.t, history=self.history)
         self.t = float(solver.t)
-        self.u = solver.y[:n].copy()
-        self.q = solver.y[n:].copy()
-        rates = self._system.rates(self.u, self.t)
-        self.guess = (rates.fields.s, rates.fields.lam)
-        state = self._state(self.t, rates.fields, self._system.load_at(self.t), rates.gdot, rates.energy, self.q)
-        self.history.append(state, self._segment)
+        self.u = solver.y[None, :n].copy()
+        self.q = solver.y[None, n:].copy()
+        rates = self._system.rates(self.u[0], self.t)
+        fl = _batch(rates.fields)
+        self.guess = (fl.s, fl.lam)
+        state = self._record(self._states([self.t], fl, self._system.load_at(self.t), rates.gdot[None],
+                                          [rates.energy], self.q))
         if solver.status == "finished":
             self._solver = None
             self.t = t_next
-            self._on_event(t_next, rates.fields)
+            self._on_event(t_next, fl)
         return state
 
     def _growth_system(self, t_next):
@@ -275,35 +329,43 @@ class Simulation:
         if self.M_h is None:
             raise InvalidInputError("the homeostatic set point is not known: homeostatic_time was not reached")
         t_mid = 0.5 * (self.t + t_next)
-        return GrowthSystem(self.model, self._laws(t_mid), self._load_at(t_mid), self.M_h, self.guess,
-                            tol=Model.equilibrium_tol(self.rtol))
+        return GrowthSystem(self.model, self._laws(t_mid), self._load_at(t_mid), self.M_h,
+                            (self.guess[0][0], self.guess[1][0]), tol=Model.equilibrium_tol(self.rtol))
+
+    def _unknowns(self, system, t, u, guess):
+        """The equilibrium unknowns ``y`` (V, ny) of the states ``u`` (V, n_dof) at ``t``, from ``guess``."""
+        m = self.model
+        g = u[:, m.dof]
+        system.check_growth(g, t)
+        loads = system.loads([t])
+        fl = m.solve_many(g, loads, system.growth, guess, tol=system.tol or m.EQUILIBRIUM_TOL,
+                          time=np.full(self.variants, t))
+        return system.unknowns(fl, loads.mode)
 
     def _collocation_step(self, t_next):
         """One step of :class:`Collocation`: all its stages are recorded (its polynomial is the dense output)."""
         if self._solver is None:
             self._system = system = self._growth_system(t_next)
-            fl, load = system.equilibrium(self.u, self.t)
-            self._solver = Collocation(system, self.t, self.u, system.unknowns(fl, load.mode), self.q, t_next,
-                                       self.rtol)
+            y0 = self._unknowns(system, self.t, self.u, self.guess)
+            self._solver = Collocation(system, self.t, self.u, y0, self.q, t_next, self.rtol)
             self._segment += 1
         solver = self._solver
         if self.steps >= self.max_steps:
             raise SolverError(f"the step limit max_steps = {self.max_steps} was reached at t = {self.t:g} "
                               f"({self.method})", time=self.t, history=self.history)
         step = solver.step()
-        rates = step.rates
-        states = self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy, step.q)
+        rates, k = step.rates, len(step.times)
         self._step_id += 1
-        for state in states:
-            self.history.append(state, self._segment, self._step_id)
+        state = self._record(self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy,
+                                          step.q.reshape(self.variants * k, -1)), self._step_id)
         self.t, self.u, self.q = solver.t, solver.u.copy(), solver.q.copy()
-        last = rates.fields.take(len(step.times) - 1)
+        last = rates.fields.take(self._last_of(k))
         self.guess = (last.s, last.lam)
         if solver.status == "finished":
             self._solver = None
             self.t = t_next
             self._on_event(t_next, last)
-        return states[-1]
+        return state
 
     def advance(self, t):
         """Integrate exactly to ``t`` (an event is placed there); returns the state at ``t``."""
@@ -316,7 +378,7 @@ class Simulation:
             self._solver = None          # restart exactly from the last accepted state
         while self.t < t:
             self.step(t)
-        return self.history.state(len(self.history) - 1)
+        return self._one([h.state(len(h) - 1) for h in self.histories])
 
     def iterate(self, t_end):
         """Yield every accepted state up to ``t_end``."""
@@ -340,15 +402,16 @@ class Simulation:
         times = [t for t in self.protocol.pressure.breakpoints if 0.0 <= t <= horizon] + [horizon]
         t_peak = max(times, key=self.protocol.pressure)
         load = self.protocol.load(t_peak, t_peak)
-        s, lam = self._tangent_guess([t_peak], lambda t: self.protocol.load(t, 0.5 * t_peak))
-        self.model.solve(self.u[self.model.dof], load, self._laws(t_peak), (s[0], lam[0]), "none", time=t_peak)
+        s, lam = self._tangent_guess([t_peak], lambda t: Loads.of([self.protocol.load(t, 0.5 * t_peak)]))
+        self.model.solve(self.u[0, self.model.dof], load, self._laws(t_peak), (s[0], lam[0]), "none", time=t_peak)
 
-    def run(self, t_end) -> History:
-        """Run to ``t_end`` and return the :class:`History`."""
+    def run(self, t_end):
+        """Run to ``t_end`` and return the :class:`History` (a list of them, one per variant, for a batch)."""
         for _ in self.iterate(t_end):
             pass
-        self.history.meta.update(steps=self.steps, wall_s=self.wall_time)
-        return self.history
+        for h in self.histories:
+            h.meta.update(steps=self.steps, wall_s=self.wall_time)
+        return self._one(self.histories)
 
     # ------------------------------------------------------------------ steady state
     def steady_state(self, t=None, guess=None) -> State:
@@ -365,7 +428,7 @@ class Simulation:
         need = [self.homeostatic_time]
         if self.protocol.force_control_from is not None:
             need.append(self.protocol.force_control_from)
-        probe = Simulation(self.artery, self.protocol, homeostatic_time=self.homeostatic_time,
+        probe = Simulation(self.arteries, self.protocols, homeostatic_time=self.homeostatic_time,
                            onset_time=self.onset_time, nodes_per_layer=self.model.nodes_per_layer,
                            rtol=self.rtol, method=self.method) if self.M_h is None or (
             len(need) > 1 and self.N_frozen is None) else self
@@ -375,33 +438,63 @@ class Simulation:
                                         "which is after onset: run the simulation past it first")
             probe.advance(max(need))
         after = t + 1e-12          # laws and axial mode as they hold just after t
-        system = GrowthSystem(self.model, self._laws(after), lambda tt: self.protocol.load(
-            tt, after, probe.N_frozen), probe.M_h, self.guess)
-        u = (self.u if guess is None else np.asarray(guess, dtype=float)).copy()
-        r = system.rates(u, t, jac=True)
-        norm = np.linalg.norm(r.udot)
-        for _ in range(100):
-            if norm <= 1e-13 * (1 + np.abs(r.jac).max()):
+        system = GrowthSystem(self.model, self._laws(after), probe._load_at(after), probe.M_h,
+                              (self.guess[0][0], self.guess[1][0]))
+        u = (self.u if guess is None else np.array(guess, dtype=float, ndmin=2)).copy()
+        y = self._unknowns(system, t, u, self.guess)
+        r = self._steady_newton(system, t, u, y)
+        # a steady state has no history: its bookkeeping integrals are zero
+        return self._one(self._states([t], r.fields, system.loads([t]), r.gdot, r.energy,
+                                      np.zeros((self.variants, N_BOOK))))
+
+    def _steady_newton(self, system, t, u, y, maxiter=100):
+        """Newton on ``udot(u, y) = 0`` and the equilibrium ``h(u, y) = 0`` together, for every variant.
+
+        The step eliminates the equilibrium to first order (as in :mod:`biogrowth.collocation`):
+        ``J du = -(udot - udot_y h_y^-1 h)`` with ``J`` the exact Jacobian along the constraint, then
+        ``dy = -h_y^-1 (h + h_u du)``; each variant's step is halved until its corrected rate falls.
+        """
+        loads = system.loads([t])
+        tol = self.model.EQUILIBRIUM_TOL
+
+        def at(u, y):
+            r = system.evaluate(u, y, [t], jac=True, loads=loads, complete=False)
+            h_inv = _inverse(r.h_y)
+            corr = np.einsum("bij,bj->bi", h_inv, r.h)
+            rate = r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)
+            return r, h_inv, corr, rate, np.linalg.norm(rate, axis=1)
+
+        r, h_inv, corr, rate, norm = at(u, y)
+        for _ in range(maxiter):
+            done = (norm <= 1e-13 * (1 + np.abs(r.jac).max(axis=(1, 2)))) & np.all(
+                np.abs(r.h) <= tol * r.h_scale, axis=1)
+            if done.all():
                 break
-            du = np.linalg.solve(r.jac, -r.udot)
-            step = 1.0
+            du = -np.linalg.solve(r.jac, rate[..., None])[..., 0]
+            dy = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, du)))
+            step = np.where(done, 0.0, 1.0)
             while True:
-                trial = u + step * du
+                trial_u, trial_y = u + step[:, None] * du, y + step[:, None] * dy
+                ok = np.all(trial_u > 0, axis=1) & np.all(trial_y > 0, axis=1)
                 try:
-                    rt = system.rates(trial, t, jac=True) if np.all(trial > 0) else None
-                except BiogrowthError:
-                    rt = None
-                if rt is not None and np.linalg.norm(rt.udot) < (1 - 1e-4 * step) * norm:
+                    trial = at(np.where(ok[:, None], trial_u, u), np.where(ok[:, None], trial_y, y)) if ok.any() else None
+                except (BiogrowthError, FloatingPointError):
+                    trial = None
+                better = (ok & (trial[4] < (1 - 1e-4 * step) * norm)) if trial is not None else np.zeros_like(ok)
+                if np.all(better | done):
                     break
-                step *= 0.5
-                if step < 1e-10:
-                    raise SolverError(f"the steady state at t = {t:g} was not found (Newton stalled at "
-                                      f"|gdot| = {norm:.3g}); try a guess closer to it", time=t)
-            u, r, norm = trial, rt, np.linalg.norm(rt.udot)
+                step = np.where(better | done, step, 0.5 * step)
+                if np.any(step[~(better | done)] < 1e-10):
+                    bad = [int(v) for v in np.flatnonzero(~(better | done))]
+                    which = f" of variant(s) {bad}" if self.variants > 1 else ""
+                    raise SolverError(f"the steady state{which} at t = {t:g} was not found (Newton stalled at "
+                                      f"|gdot| = {float(np.max(norm[bad])):.3g}); try a guess closer to it", time=t,
+                                      variants=bad if self.variants > 1 else None)
+            u, y = trial_u, trial_y
+            r, h_inv, corr, rate, norm = trial
         else:
             raise SolverError(f"the steady state at t = {t:g} did not converge", time=t)
-        # a steady state has no history: its bookkeeping integrals are zero
-        return self._state(t, r.fields, system.load_at(t), r.gdot, r.energy, np.zeros(N_BOOK))
+        return system.evaluate(u, y, [t], loads=loads)
 
 
 #: node counts per layer tried by :func:`choose_nodes`, coarse to fine

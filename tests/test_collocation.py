@@ -40,7 +40,7 @@ def start(scene="media-hgo-kg0.001", nodes=8):
 
 def integrate(sim, t_end, **kw):
     system = sim._growth_system(t_end)
-    fl, load = system.equilibrium(sim.u, sim.t)
+    fl, load = system.equilibrium(sim.u[0], sim.t)
     col = Collocation(system, sim.t, sim.u, system.unknowns(fl, load.mode), sim.q, t_end, **kw)
     steps = []
     while col.status == "running":
@@ -56,7 +56,7 @@ def onset():
 @pytest.fixture(scope="module")
 def reference(onset):
     col, _ = integrate(onset, T1, rtol=1e-11, stages=7)
-    return col.u
+    return col.u[0]
 
 
 @pytest.mark.parametrize("s", [2, 3])
@@ -65,7 +65,7 @@ def test_fixed_steps_converge_at_order_2s_minus_1(onset, reference, s):
     errors = []
     for h in (0.5, 0.25, 0.125):
         col, _ = integrate(onset, T1, rtol=1e-11, stages=s, fixed_step=h)
-        errors.append(np.max(np.abs(col.u - reference)))
+        errors.append(np.max(np.abs(col.u[0] - reference)))
     orders = np.log2(np.array(errors[:-1]) / np.array(errors[1:]))
     assert np.all(np.abs(orders - (2 * s - 1)) < 0.6), (errors, orders)
 
@@ -78,10 +78,10 @@ def test_stage_order_governs_the_dense_output(onset):
         _, steps = integrate(onset, T0 + h, rtol=1e-11, stages=s, fixed_step=h)
         first = steps[0]
         nodes = np.concatenate([[0.0], radau_iia(s)[0]])
-        values = np.vstack([onset.u[None], first.U])
+        values = np.vstack([onset.u, first.U[0]])
         mid = lagrange(nodes, [0.5])[0] @ values                       # u(T0 + h/2) from the polynomial
         ref, _ = integrate(onset, T0 + h / 2, rtol=1e-11, stages=7)
-        errors.append(np.max(np.abs(mid - ref.u)))
+        errors.append(np.max(np.abs(mid - ref.u[0])))
     order = np.log2(errors[0] / errors[1])
     assert s + 0.5 < order < 2 * s - 1 + 0.5, (errors, order)
 
@@ -170,4 +170,4 @@ def test_a_step_that_starts_at_rest_converges_at_once():
     col = Collocation(system, 10.0, u, system.unknowns(fl, load.mode), sim.q, 12.0, rtol=1e-6)
     while col.status == "running":
         col.step()
-    np.testing.assert_allclose(col.u, u, rtol=1e-9)
+    np.testing.assert_allclose(col.u[0], u, rtol=1e-9)

@@ -1,4 +1,5 @@
 """Constitutive laws: pure functions of invariants, growth and rates (numpy only)."""
+from .batch import Batchable, expand, stack
 from .dissipation import DissipationPotential, QuadraticDissipation
 from .eigenstrain import ConstantEigenstrain, EigenstrainField, LinearEigenstrain, as_eigenstrain
 from .elastic import N_INVARIANTS, ElasticEnergy, ElasticSum
@@ -11,5 +12,5 @@ __all__ = [
     "N_INVARIANTS", "ElasticEnergy", "ElasticSum", "NeoHookean", "HGO", "Monoclinic", "Invariants",
     "GrowthEnergy", "QuadraticGrowthEnergy", "Schedule", "DissipationPotential",
     "QuadraticDissipation", "EigenstrainField", "ConstantEigenstrain", "LinearEigenstrain",
-    "as_eigenstrain",
+    "as_eigenstrain", "Batchable", "stack", "expand",
 ]

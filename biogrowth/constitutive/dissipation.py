@@ -7,8 +7,10 @@ import numpy as np
 
 from ..errors import check_number
 
+from .batch import Batchable
 
-class DissipationPotential(ABC):
+
+class DissipationPotential(Batchable, ABC):
     """A convex potential ``phi(gdot)`` with ``phi(0) = 0``, ``phi'(0) = 0``, per unit grown volume.
 
     The growth law is ``phi'(gdot) = driving force``; the dissipation rate ``phi'(gdot) gdot``
@@ -49,6 +51,7 @@ class QuadraticDissipation(DissipationPotential):
     """``phi = K/2 gdot^2`` with ``K > 0`` (kPa per unit time; paper eq. Anisotropic-Dissipation)."""
 
     law = "quadratic"
+    batch_parameters = ("K", "quadratic_modulus")
 
     def __init__(self, K: float):
         self.K = check_number(K, "K", gt=0, unit="kPa per unit time",
@@ -62,7 +65,7 @@ class QuadraticDissipation(DissipationPotential):
         return self.K * np.asarray(rate, dtype=float)
 
     def stiffness(self, rate):
-        return np.full(np.shape(rate), self.K)
+        return self.K * np.ones(np.shape(rate))
 
     def parameters(self):
         return {"K": self.K}

@@ -16,6 +16,8 @@ import numpy as np
 
 from ..errors import InvalidInputError, short_repr, check_number
 
+from .batch import Batchable
+
 N_INVARIANTS = 9
 
 
@@ -30,7 +32,7 @@ def check_fiber_angles(angles, key="fiber_angles") -> tuple[float, float]:
     return out
 
 
-class ElasticEnergy(ABC):
+class ElasticEnergy(Batchable, ABC):
     """Strain energy per unit grown volume, ``W_e(I1, ..., I9)`` (MODEL.md §4).
 
     Subclasses implement :meth:`energy`, :meth:`gradient` and :meth:`hessian`, and set
@@ -117,6 +119,9 @@ class ElasticSum(ElasticEnergy):
 
     def parameters(self):
         return {"terms": [dict(law=t.law, **t.parameters()) for t in self.terms]}
+
+    def structure(self):
+        return (type(self),) + tuple(t.structure() for t in self.terms)
 
 
 def zeros_gradient(I: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ import numpy as np
 
 from ..errors import InvalidInputError, check_number, check_pairs
 
+from .batch import Batchable
 from .elastic import N_INVARIANTS
 
 
@@ -48,7 +49,7 @@ class Schedule:
         return self.steps[0][1] if len(self.steps) == 1 else [list(s) for s in self.steps]
 
 
-class GrowthEnergy(ABC):
+class GrowthEnergy(Batchable, ABC):
     """Growth energy ``W_g = psi(g, I) + kappa_hat/2 |grad g|^2`` per unit grown volume."""
 
     law: str = ""
@@ -106,6 +107,7 @@ class QuadraticGrowthEnergy(GrowthEnergy):
     """
 
     law = "quadratic"
+    batch_parameters = ("modulus", "kappa_hat")
 
     def __init__(self, kappa_g: float | list[tuple[float, float]], kappa_hat: float = 0.0):
         try:
@@ -117,18 +119,21 @@ class QuadraticGrowthEnergy(GrowthEnergy):
             raise InvalidInputError(f"kappa_g must be >= 0 kPa; got {self.kappa_g.values}", key="kappa_g")
         self.kappa_hat = check_number(kappa_hat, "kappa_hat", ge=0, unit="kPa mm^2",
                                       hint="use kappa_hat = 0 to switch the gradient term off")
+        #: the kappa_g in effect: the schedule's first value (a law frozen in time has only one)
+        self.modulus = self.kappa_g.steps[0][1]
 
-    def _k(self):
-        return self.kappa_g.steps[0][1]
+    def structure(self):
+        # variants batch together when their schedules step at the same times
+        return (type(self), tuple(self.kappa_g.breakpoints), self.kappa_hat > 0)
 
     def energy(self, g, I):
-        return 0.5 * self._k() * (g - 1.0) ** 2
+        return 0.5 * self.modulus * (g - 1.0) ** 2
 
     def dg(self, g, I):
-        return self._k() * (g - 1.0)
+        return self.modulus * (g - 1.0)
 
     def dgdg(self, g, I):
-        return np.full(np.shape(g), self._k())
+        return self.modulus * np.ones(np.shape(g))
 
     def breakpoints(self):
         return self.kappa_g.breakpoints

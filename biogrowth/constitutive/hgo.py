@@ -18,6 +18,7 @@ class HGO(ElasticEnergy):
     """
 
     law = "hgo"
+    batch_parameters = ("mu", "k1", "k2")
 
     def __init__(self, mu: float, k1: float, k2: float, fiber_angles: tuple[float, float] = (29.0, -29.0),
                  tension_only: bool = False):
@@ -27,22 +28,24 @@ class HGO(ElasticEnergy):
         angles = check_fiber_angles(fiber_angles)
         self.tension_only = check_bool(tension_only, "tension_only")
         # isotropic when k1 = 0: the fibre invariants need not be computed at all
-        self.fiber_angles = angles if self.k1 > 0 else None
+        self.fibres = self.k1 > 0
+        self.fiber_angles = angles if self.fibres else None
         self._angles = angles
 
     @property
     def invariants_used(self):
-        return (0, 3, 5) if self.k1 > 0 else (0,)
+        return (0, 3, 5) if self.fibres else (0,)
+
+    def structure(self):
+        return super().structure() + (self.fibres,)
 
     def _fibre(self, I4):
         """Energy, first and second derivative of one family as functions of I4 (or I6)."""
         x = I4 - 1.0
         k1, k2 = self.k1, self.k2
         ex = np.exp(k2 * x * x)
-        if k2 > 0:
-            w = k1 / (2 * k2) * np.expm1(k2 * x * x)
-        else:
-            w = 0.5 * k1 * x * x
+        # k1/(2 k2) expm1(k2 x^2), with its limit k1 x^2/2 at k2 = 0 (elementwise: k2 may be per point)
+        w = np.where(k2 > 0, 0.5 * k1 * np.expm1(k2 * x * x) / np.where(k2 > 0, k2, 1.0), 0.5 * k1 * x * x)
         dw = k1 * x * ex
         d2w = k1 * (1.0 + 2.0 * k2 * x * x) * ex
         if self.tension_only:
@@ -52,21 +55,21 @@ class HGO(ElasticEnergy):
 
     def energy(self, I):
         W = 0.5 * self.mu * (I[0] - 3.0)
-        if self.k1 > 0:
+        if self.fibres:
             W = W + self._fibre(I[3])[0] + self._fibre(I[5])[0]
         return W
 
     def gradient(self, I):
         W = zeros_gradient(I)
         W[0] = 0.5 * self.mu
-        if self.k1 > 0:
+        if self.fibres:
             W[3] = self._fibre(I[3])[1]
             W[5] = self._fibre(I[5])[1]
         return W
 
     def hessian(self, I):
         H = zeros_hessian(I)
-        if self.k1 > 0:
+        if self.fibres:
             H[3, 3] = self._fibre(I[3])[2]
             H[5, 5] = self._fibre(I[5])[2]
         return H
@@ -76,7 +79,7 @@ class HGO(ElasticEnergy):
         Wi = zeros_gradient(I)
         Wi[0] = 0.5 * self.mu
         H = zeros_hessian(I) if second else None
-        if self.k1 > 0:                          # both families in one call
+        if self.fibres:                          # both families in one call
             w, dw, d2w = self._fibre(I[[3, 5]])
             W = W + w[0] + w[1]
             Wi[[3, 5]] = dw

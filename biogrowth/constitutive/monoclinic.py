@@ -95,3 +95,7 @@ class Monoclinic(ElasticEnergy):
 
     def parameters(self):
         return {"name": self.name, "fiber_angles": list(self.fiber_angles)}
+
+    def structure(self):
+        # the functions are the law: two Monoclinic laws batch together only if they share them
+        return super().structure() + (self._energy, self._gradient, self._hessian)

@@ -13,6 +13,7 @@ class NeoHookean(ElasticEnergy):
     """
 
     law = "neo-hookean"
+    batch_parameters = ("mu",)
 
     def __init__(self, mu: float):
         self.mu = check_number(mu, "mu", gt=0, unit="kPa", hint="mu is the shear modulus, e.g. 3.0")

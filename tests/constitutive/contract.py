@@ -298,6 +298,33 @@ def check_driving_force_identity(law, e, g):
     assert_matches_fd(-trace, fd, allowed, "dW/dg at fixed F vs -tr(sigma_bar)/g")
 
 
+# ----------------------------------------------------------------------------------------
+# batching over variants (biogrowth.constitutive.batch)
+# ----------------------------------------------------------------------------------------
+def batch_of(law, draw_law, n=2):
+    """``law`` and up to ``n`` more drawn laws of its structure (and ``law`` again, so at least two)."""
+    more = [draw_law() for _ in range(n)]
+    return [law] + [m for m in more if m.structure() == law.structure()] + [law]
+
+
+def check_batch(laws, evaluate, points):
+    """A stacked law on all variants' points at once gives each variant's own values, to rounding.
+
+    ``evaluate(law, p)`` returns a tuple of arrays whose last axis runs over the points ``p``;
+    ``points`` is one point set per variant (same size), joined variant-major along the last axis.
+    """
+    from biogrowth.constitutive import expand, stack
+
+    n = np.shape(points[0])[-1]
+    joined = np.concatenate(points, axis=-1) if np.ndim(points[0]) else np.array(points)
+    together = evaluate(expand(stack(laws), n), joined)
+    for v, (law, p) in enumerate(zip(laws, points)):
+        alone = evaluate(law, p)
+        for a, b in zip(together, alone):
+            part = np.asarray(a)[..., v * n:(v + 1) * n]
+            np.testing.assert_allclose(part, np.broadcast_to(b, part.shape), rtol=4 * EPS, atol=0)
+
+
 def contract(**strategies):
     """Mark ``contract_<name>(self, data, ...)`` as a property of the contract.
 
@@ -376,6 +403,17 @@ class ElasticEnergyContract(LawContract):
     def contract_shapes_and_batching(self, data):
         law = self.make_law(data)
         check_shapes(law, kinematics_for(law).invariants(data.draw(incompressible_log_stretches())))
+
+    @contract()
+    def contract_batches_over_variants(self, data):
+        """Stacked with laws of its structure, the law evaluates every variant in one call."""
+        law = self.make_law(data)
+        laws = batch_of(law, lambda: self.make_law(data))
+        inv = kinematics_for(law)
+        n = data.draw(N_POINTS)
+        points = [inv.invariants(data.draw(incompressible_log_stretches(n))) for _ in laws]
+        check_batch(laws, lambda lw, I: (lw.energy(I), lw.gradient(I), lw.hessian(I), *lw.derivatives(I)[:2]),
+                    points)
 
     @contract()
     def contract_unused_invariants_have_zero_derivatives(self, data):
@@ -518,6 +556,20 @@ class GrowthEnergyContract(LawContract):
         g, I = self.points(data)
         check_growth_derivatives(law, g, I)
 
+    @contract()
+    def contract_batches_over_variants(self, data):
+        """Frozen and stacked with laws of its structure, the law evaluates every variant in one call."""
+        law = self.make_law(data)
+        laws = [lw.frozen(0.0) for lw in batch_of(law, lambda: self.make_law(data))]
+        pts = [self.points(data) for _ in laws]
+        n = min(len(g) for g, _ in pts)
+        points = [np.vstack([g[None, :n], I[:, :n]]) for g, I in pts]
+
+        def evaluate(lw, p):
+            g, I = p[0], p[1:]
+            return (lw.energy(g, I), lw.dg(g, I), lw.dgdg(g, I), lw.dI(g, I), lw.dIdI(g, I), lw.dgdI(g, I))
+        check_batch(laws, evaluate, points)
+
     @contract(t=st.floats(min_value=-50.0, max_value=100.0))
     def contract_frozen_respects_breakpoints(self, data, t):
         law = self.make_law(data)
@@ -587,6 +639,14 @@ class DissipationContract(LawContract):
     def contract_convex(self, data, x, y, a):
         m = min(x.size, y.size)
         check_convexity(self.make_law(data), x[:m], y[:m], a)
+
+    @contract(x=rates())
+    def contract_batches_over_variants(self, data, x):
+        """Stacked with laws of its structure, the law evaluates every variant in one call."""
+        law = self.make_law(data)
+        laws = batch_of(law, lambda: self.make_law(data))
+        check_batch(laws, lambda lw, r: (lw.potential(r), lw.force(r), lw.stiffness(r), lw.dissipation(r)),
+                    [x * (1 + v) for v in range(len(laws))])
 
     @contract(x=rates())
     def contract_force_and_stiffness_match_potential(self, data, x):

@@ -1,0 +1,106 @@
+"""A batch of scene variants advanced together (Simulation with lists of arteries and protocols).
+
+The batch takes common steps (set by its worst variant), so each variant's answer agrees with
+its own run to the time-integration tolerance; steady states (Newton, no steps) agree to rounding.
+A batch of identical variants is the single run to rounding: the batching itself adds nothing.
+(Rounding, amplified by the conditioning of the stage systems, differs with the shapes of the
+batched products: measured 5e-12 relative at rtol 1e-6; the bound is 1e-3 rtol.)
+"""
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import biogrowth as bg
+from biogrowth.errors import InvalidInputError, SolverError
+from biogrowth.scene import load_scene
+from biogrowth.sweeps import apply_parameters, base_dict
+
+FAST = {"run.end_time": 14.0, "run.output_times": [5.0, 10.0, 12.0, 14.0], "run.nodes_per_layer": 8}
+
+
+def scenes(base, variants, **fixed):
+    d = apply_parameters(base_dict(base), {**FAST, **fixed})
+    return [load_scene(apply_parameters(d, v)) for v in variants]
+
+
+def settings(sc, **kw):
+    return {**sc.settings(), **kw}
+
+
+def run_batch(scs, **kw):
+    sim = bg.Simulation([s.artery for s in scs], [s.protocol for s in scs], **settings(scs[0], **kw))
+    histories = sim.run(scs[0].run.end_time)
+    return sim, histories, sim.steady_state()
+
+
+def run_alone(sc, **kw):
+    sim = sc.simulation() if not kw else bg.Simulation(sc.artery, sc.protocol, **settings(sc, **kw))
+    history = sim.run(sc.run.end_time)
+    return history, sim.steady_state()
+
+
+def test_identical_variants_reproduce_the_single_run():
+    sc = scenes("media-hgo-kg0.001", [{}])[0]
+    sim, histories, steady = run_batch([sc] * 3)
+    alone, alone_steady = run_alone(sc)
+    bound = 1e-3 * sc.run.rtol
+    for h, st in zip(histories, steady):
+        assert len(h) == len(alone)
+        np.testing.assert_allclose(h.t, alone.t, rtol=bound)   # the same steps
+        np.testing.assert_allclose(h["g"], alone["g"], rtol=bound, atol=0)
+        np.testing.assert_allclose(h["r_i"], alone["r_i"], rtol=bound, atol=0)
+        np.testing.assert_allclose(st["g"], alone_steady["g"], rtol=1e-12, atol=0)
+
+
+CASES = {
+    "one layer": ("media-hgo-kg0.001", [{"kappa_g": 0.001, "mu": 3.0}, {"kappa_g": 0.05, "mu": 2.6, "k2": 0.5},
+                                        {"kappa_g": 0.01, "K": 10.0, "dp0_fraction": 0.4}]),
+    "two layers": ("fig6-two-layers", [{}, {"layers.1.elastic.mu": 0.5, "kappa_g": 0.1},
+                                       {"layers.0.elastic.k1": 3.0, "K": 50.0}]),
+    "gradient": ("fig7-gradient", [{}, {"kappa_hat": 0.3}, {"kappa_hat": 0.05, "kappa_g": 0.1}]),
+    "kappa_g step": ("fig5-kappa-step", [{}, {"mu": 2.5}, {"K": 20.0}]),
+    "eigenstrain": ("fig7-omega2-linear", [{}, {"mu": 3.5}, {"k2": 1.0}]),
+}
+
+
+@pytest.mark.parametrize("case", list(CASES))
+def test_each_variant_matches_its_own_run(case):
+    base, variants = CASES[case]
+    rtol = 1e-8
+    scs = scenes(base, variants, **({"run.end_time": 24.0, "run.output_times": [10.0, 22.0, 24.0]}
+                                   if case == "kappa_g step" else {}))
+    sim, histories, steady = run_batch(scs, rtol=rtol)
+    outputs = scs[0].run.output_times
+    for sc, h, st in zip(scs, histories, steady):
+        alone, alone_steady = run_alone(sc, rtol=rtol)
+        for t in outputs:
+            for name in ("g", "r", "sigma_tt"):
+                a, b = h.at(t, name), alone.at(t, name)
+                assert np.max(np.abs(a - b) / np.maximum(np.abs(b), 1.0)) < 5 * rtol, (sc.name, t, name)
+        np.testing.assert_allclose(st["g"], alone_steady["g"], rtol=1e-11)
+        np.testing.assert_allclose(st["r"], alone_steady["r"], rtol=1e-11)
+    assert sim.steps < 2 * max(len(np.unique(h["step"])) for h in histories) + 10
+
+
+def test_variants_of_different_shape_are_refused():
+    a, b = scenes("media-hgo-kg0.001", [{}, {"k1": 0.0}])
+    with pytest.raises(InvalidInputError, match="different structure"):
+        bg.Simulation([a.artery, b.artery], [a.protocol, b.protocol], **a.settings())
+    c = scenes("media-hgo-kg0.001", [{"layers.0.outer_radius": 1.3}])[0]
+    with pytest.raises(InvalidInputError, match="geometry"):
+        bg.Simulation([a.artery, c.artery], a.protocol, **a.settings())
+    with pytest.raises(InvalidInputError, match="collocation"):
+        bg.Simulation([a.artery, a.artery], a.protocol, **settings(a, method="BDF"))
+    with pytest.raises(InvalidInputError, match="one protocol per artery"):
+        bg.Simulation([a.artery, a.artery], [a.protocol] * 3, **a.settings())
+
+
+def test_a_failing_variant_is_named():
+    """A variant beyond the limit point fails the batch's pre-onset equilibria, and is named."""
+    ok, bad = scenes("media-neohookean-kg0.001", [{}, {"mu": 0.5}])
+    with pytest.raises(SolverError) as info:
+        run_batch([ok, bad, ok])
+    assert info.value.variants == [1]
+    with pytest.raises(bg.NoEquilibriumError):              # alone, it says why
+        run_alone(bad)
