@@ -26,6 +26,12 @@ error; the sweep goes on. With ``out`` given, each finished row is appended at o
 ``out/sweep.jsonl`` (keyed by a hash of the variant's resolved scene and the sweep's options),
 and a sweep started again with ``resume=True`` skips every variant found there; ``out/sweep.csv``
 is written when the sweep ends. Identical variants run once.
+
+Variants are handed to the executor in tasks of up to ``batch_size`` (in variant order, the same
+tasks on every executor); inside a task the variants of one shape run as one batch -- one
+vectorised :class:`~biogrowth.simulation.Simulation` over all of them (:func:`run_batch`), not a
+Python loop. A batch takes common steps, so a row agrees with the variant's own run to the
+integration tolerance (not to rounding); ``batch_size=1`` runs each variant alone.
 """
 from __future__ import annotations
 
@@ -49,6 +55,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import BiogrowthError, InvalidInputError, one_line, short_repr
+from .simulation import Simulation
 
 #: the file names written into ``out``
 JSONL, CSV, BASE = "sweep.jsonl", "sweep.csv", "base_scene.json"
@@ -56,6 +63,10 @@ JSONL, CSV, BASE = "sweep.jsonl", "sweep.csv", "base_scene.json"
 LAYER_SECTIONS = ("elastic", "growth_energy", "dissipation", "eigenstrain")
 #: top-level sections searched for a short name that no layer has
 TOP_SECTIONS = ("run", "growth")
+#: the most variants one task runs together (:func:`run_batch`)
+BATCH_SIZE = 100
+#: a sweep is cut into at least this many tasks (when it has as many variants), to keep workers busy
+MIN_TASKS = 8
 #: outputs whose sensitivities ``sweep(..., sensitivities=True)`` reports (suffixes of the columns)
 SENSITIVITY_OUTPUTS = ("thickness", "g_inner", "g_outer", "r_i")
 
@@ -358,6 +369,87 @@ def run_variant(scene: dict) -> dict:
     return {"status": status, "error": error, "wall_s": time.perf_counter() - start, "outputs": outputs}
 
 
+def _check_batch_size(value) -> int:
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < 1:
+        raise InvalidInputError(f"batch_size must be a whole number >= 1; got {short_repr(value)}", key="batch_size")
+    return int(value)
+
+
+def batch_key(sc):
+    """What variants must share to run as one batch (:class:`~biogrowth.simulation.Simulation` with
+    lists of arteries): geometry, eigenstrains, law structures, axial control, times, run settings;
+    None for a scene that runs alone (an ``auto`` node count, a scipy method)."""
+    run = sc.run
+    if run.method != "collocation" or isinstance(run.nodes_per_layer, str):
+        return None
+    layers = tuple((layer.name, layer.inner_radius, layer.outer_radius, repr(layer.omega1.to_scene()),
+                    repr(layer.omega2.to_scene()), layer.elastic.structure(), layer.growth_energy.structure(),
+                    layer.dissipation.structure()) for layer in sc.artery)
+    settings = sc.settings()
+    return (layers, sc.protocol.mode, sc.protocol.force_control_from, run.steady_state,
+            repr(sorted((k, v) for k, v in settings.items())))
+
+
+def run_batch(scenes: list[dict]) -> list[dict]:
+    """Run scene mappings; those of one shape (:func:`batch_key`) together, as one batch of variants.
+
+    Returns one result per scene, as :func:`run_variant` does (``wall_s`` is the batch's wall time
+    shared among its variants). A batch that fails drops the variants it names, or else splits in
+    two, and tries again; a variant left alone runs through :func:`run_variant`, which gives its
+    own error. Each variant's numbers agree with its own run to the integration tolerance (the
+    batch takes common steps, set by its worst variant).
+    """
+    from .scene import load_scene
+
+    results: list[dict | None] = [None] * len(scenes)
+    groups: dict = {}
+    for k, scene in enumerate(scenes):
+        try:
+            key = batch_key(load_scene(scene))
+        except Exception:                          # invalid: run_variant reports it as a row
+            key = None
+        groups.setdefault(("alone", k) if key is None else key, []).append(k)
+    for members in groups.values():
+        _run_group([scenes[k] for k in members], members, results)
+    return results
+
+
+def _run_group(scenes, members, results):
+    """Run ``scenes`` as one batch into ``results[members]``; on a failure retry without the culprits."""
+    from .scene import _check_finite, load_scene, summarize
+
+    if len(scenes) <= 1:
+        for k, scene in zip(members, scenes):
+            results[k] = run_variant(scene)
+        return
+    start = time.perf_counter()
+    try:
+        scs = [load_scene(sc) for sc in scenes]
+        sim = Simulation([sc.artery for sc in scs], [sc.protocol for sc in scs], **scs[0].settings())
+        histories = sim.run(scs[0].run.end_time)
+        steady = sim.steady_state() if scs[0].run.steady_state else [None] * len(scs)
+        summaries = [summarize(sc, sim, h, st) for sc, h, st in zip(scs, histories, steady)]
+        for summary in summaries:
+            _check_finite(summary, sim)
+    except (BiogrowthError, ArithmeticError, np.linalg.LinAlgError) as err:
+        bad = sorted(set(getattr(err, "variants", None) or []))
+        if bad:
+            for v in bad:
+                results[members[v]] = run_variant(scenes[v])
+            keep = [v for v in range(len(scenes)) if v not in bad]
+            _run_group([scenes[v] for v in keep], [members[v] for v in keep], results)
+        else:
+            half = len(scenes) // 2
+            _run_group(scenes[:half], members[:half], results)
+            _run_group(scenes[half:], members[half:], results)
+        return
+    wall = (time.perf_counter() - start) / len(scs)
+    for k, summary in zip(members, summaries):
+        summary["solver"]["wall_s"] = wall
+        summary["solver"]["variants_in_batch"] = len(scs)
+        results[k] = {"status": "ok", "error": "", "wall_s": wall, "outputs": flatten_summary(summary)}
+
+
 # ---------------------------------------------------------------------------- executors
 class SerialExecutor(Executor):
     """Runs each task in the calling process when it is submitted (``executor="serial"``)."""
@@ -575,7 +667,7 @@ def _finite(value):
 # ---------------------------------------------------------------------------- the sweep
 def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, workers=None,
           overrides=None, sensitivities=False, sensitivity_step=0.01, sensitivity_outputs=None,
-          progress=None) -> SweepResult:
+          progress=None, batch_size=BATCH_SIZE) -> SweepResult:
     """Run ``base_scene`` over a grid or a list of samples; one row per variant, in variant order.
 
     * ``base_scene`` -- a scene mapping, a file path, a built-in name or a :class:`Scene`;
@@ -594,7 +686,12 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
       ``sens[name].<output>`` = d log(output) / d log(name), by central differences with the
       relative step ``sensitivity_step`` (2 more runs per variant and name); outputs are the
       columns ending in ``sensitivity_outputs`` (default :data:`SENSITIVITY_OUTPUTS`);
-    * ``progress`` -- a progress bar on stderr: None draws it when stderr is a terminal.
+    * ``progress`` -- a progress bar on stderr: None draws it when stderr is a terminal;
+    * ``batch_size`` -- at most this many variants per task, run together as batches of variants
+      of one shape (:func:`run_batch`: one vectorised simulation, common steps); a sweep is cut
+      into at least :data:`MIN_TASKS` tasks when it has as many variants, in variant order, so
+      that the batches -- and the numbers -- are the same on every executor; 1 runs every variant
+      alone.
 
     Variants that fail are rows with ``status = "failed"`` and the ``error``. If the executor
     itself fails a task (a worker died), the row says ``executor: ...`` and is not stored in
@@ -721,26 +818,30 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
         write(k)
         bar.update(failed=row["status"] != "ok")
 
-    pool, owned = _executor(executor, workers, len(needed))
-    limit = 1 if isinstance(pool, SerialExecutor) else max(len(needed), 1)
-    queue = list(needed)
+    # tasks depend on the variants alone, never on the executor: the same batches, the same numbers
+    size = max(1, min(_check_batch_size(batch_size), math.ceil(len(needed) / MIN_TASKS)))
+    queue = [needed[i:i + size] for i in range(0, len(needed), size)]
+    pool, owned = _executor(executor, workers, len(queue))
+    limit = 1 if isinstance(pool, SerialExecutor) else max(len(queue), 1)
     inflight: dict = {}
     try:
         bar.draw(force=True)
         while queue or inflight:
             while queue and len(inflight) < limit:
-                key = queue.pop(0)
-                inflight[pool.submit(run_variant, scenes[key])] = key
+                chunk = queue.pop(0)
+                inflight[pool.submit(run_batch, [scenes[key] for key in chunk])] = chunk
             done, _ = wait(list(inflight), return_when=FIRST_COMPLETED)
             for fut in done:
-                key = inflight.pop(fut)
+                chunk = inflight.pop(fut)
                 try:
-                    results[key] = fut.result()
+                    outcome = fut.result()
                 except Exception as err:           # the executor failed the task (a worker died, ...)
-                    results[key] = {"status": "failed", "error": f"executor: {type(err).__name__}: {one_line(err)}",
-                                    "wall_s": None, "outputs": {}, "executor_failure": True}
-                for k in dependents.get(key, ()):
-                    finish(k)
+                    outcome = [{"status": "failed", "error": f"executor: {type(err).__name__}: {one_line(err)}",
+                                "wall_s": None, "outputs": {}, "executor_failure": True}] * len(chunk)
+                for key, res in zip(chunk, outcome):
+                    results[key] = res
+                    for k in dependents.get(key, ()):
+                        finish(k)
     except BaseException:
         for fut in inflight:
             fut.cancel()
@@ -915,7 +1016,7 @@ def cmd_sweep(args):
         raise InvalidInputError(f"--workers must be >= 1; got {args.workers}")
     executor = "thread" if args.threads else None
     result = sweep(args.scene, grid, executor=executor, out=out, resume=args.resume, workers=args.workers,
-                   overrides=overrides, sensitivities=args.sensitivities)
+                   overrides=overrides, sensitivities=args.sensitivities, batch_size=args.batch_size)
     print(format_table(result))
     failed = len(result.failed)
     print(f"{len(result)} variant(s), {len(result) - result.skipped} run now, {result.skipped} from {out / JSONL}"
@@ -953,8 +1054,9 @@ def add_sweep_command(subparsers):
         description="Run SCENE for every combination of the --param values (or --lhs N Latin-hypercube "
                     "samples of their ranges). KEY is a dotted scene path (layers.0.elastic.k2), a short name "
                     "applied to every layer (k2, kappa_g, K, mu, k1) or a derived parameter (fiber_angle, "
-                    "dp0_fraction). Each finished variant is appended to OUT/sweep.jsonl at once; run again "
-                    "to resume. Failing variants are rows with status 'failed'.")
+                    "dp0_fraction). Each finished task is appended to OUT/sweep.jsonl at once; run again "
+                    "to resume. Failing variants are rows with status 'failed'. Variants of one shape run "
+                    "together, vectorised (--batch-size).")
     p.add_argument("scene")
     p.add_argument("--param", action="append", required=True, metavar="KEY=V1,V2,...",
                    help="a swept parameter and its values (repeatable; with --lhs: KEY=LO:HI or KEY=log:LO:HI)")
@@ -965,6 +1067,9 @@ def add_sweep_command(subparsers):
     p.add_argument("--out", default="sweep", help="output folder (default: sweep)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: the CPU count; 1: no pool)")
     p.add_argument("--threads", action="store_true", help="use threads instead of processes")
+    p.add_argument("--batch-size", type=int, default=BATCH_SIZE, metavar="N",
+                   help=f"at most N variants per task, run together as one vectorised batch (default {BATCH_SIZE}; "
+                        "1: each alone)")
     p.add_argument("--sensitivities", action="store_true",
                    help="add d log(output) / d log(parameter) columns (2 more runs per variant and parameter)")
     p.add_argument("--no-resume", dest="resume", action="store_false",

@@ -253,3 +253,37 @@ def test_figure4_via_sweep(tmp_path):
     g = result.array("t11.g_inner")
     assert g[0] != g[2] and g[3] != g[5] and g[6] < g[7] < g[8]      # a larger pressure step grows more
     assert (tmp_path / "fig4-sweep" / "sweep.csv").exists()
+
+
+# ------------------------------------------------------------------------------ batches of variants
+BATCH_GRID = {"mu": [0.6, 3.0, 5.0], "dp0_fraction": [0.1, 0.3], "kappa_g": [1.0, 10.0, 100.0]}
+
+
+@pytest.fixture(scope="module")
+def batched():
+    return sweep("media-neohookean-kg0.001", BATCH_GRID, executor="serial", overrides=FAST, progress=False,
+                 batch_size=3)
+
+
+def test_batched_rows_match_each_variants_own_run(batched):
+    """18 variants in tasks of 3, run as batches: each row agrees with the variant run alone to the
+    integration tolerance (the batch's steps are common), a variant without equilibrium fails alone."""
+    alone = sweep("media-neohookean-kg0.001", BATCH_GRID, executor="serial", overrides=FAST, progress=False,
+                  batch_size=1)
+    assert batched.column("status") == alone.column("status")
+    assert "ok" in batched.column("status") and "failed" in batched.column("status")
+    for a, b in zip(batched, alone):
+        if b["status"] == "failed":
+            assert a["error"] == b["error"] and "NoEquilibriumError" in a["error"]
+            continue
+        for c in ("t11.thickness", "t11.g_inner", "t11.r_i", "steady.g_inner", "steady.thickness"):
+            assert abs(a[c] / b[c] - 1) < 10 * FAST["run.rtol"], (c, a[c], b[c])
+    assert sum(r["status"] == "ok" for r in batched) >= 12
+
+
+def test_batched_numbers_are_the_same_on_every_executor(batched):
+    with ThreadPoolExecutor(2) as pool:
+        result = sweep("media-neohookean-kg0.001", BATCH_GRID, executor=pool, overrides=FAST, progress=False,
+                       batch_size=3)
+    for c, values in _numbers(batched).items():
+        np.testing.assert_allclose(result.array(c), values, rtol=1e-12, atol=0, err_msg=c)
