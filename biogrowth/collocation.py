@@ -19,7 +19,10 @@ right-hand side. Eliminating the constraint to first order at every stage gives:
     dY_i = -h_y,i^-1 (h_i + h_u,i dZ_i),
 
 with ``Z_i = U_i - u0`` and ``J`` the Jacobian of ``f`` along the constraint (exact, from a
-recent state; Newton only needs it approximately). The error of a step is estimated by the
+recent state; Newton only needs it approximately). With ``A = T diag(mu) T^-1`` the stage matrix
+is ``(T (x) I) diag(I - h mu_k J) (T^-1 (x) I)``: ``s`` complex blocks of the size of ``J``
+instead of one real matrix ``s`` times larger (Hairer & Wanner's transformation), factorised
+once per step size. The error of a step is estimated by the
 spectral tail of its polynomial: its highest Legendre coefficient on the step, relative to
 ``rtol |u| + atol``. The polynomial itself is the dense output (:meth:`History.at`).
 """
@@ -59,6 +62,18 @@ def radau_iia(s: int):
     return c, A, legendre
 
 
+@lru_cache(maxsize=None)
+def eigen(s: int):
+    """``A = T diag(mu) T^-1`` for the ``s``-stage Radau IIA matrix (distinct eigenvalues; one real
+    for odd ``s``, the rest complex-conjugate pairs). ``T`` is well enough conditioned (3 at s = 2,
+    330 at s = 6, 1.5e4 at s = 9) for the Newton matrix, which need only be approximate."""
+    mu, T = np.linalg.eig(radau_iia(s)[1])
+    Tinv = np.linalg.inv(T)
+    for a in (mu, T, Tinv):
+        a.setflags(write=False)
+    return mu, T, Tinv
+
+
 def default_stages(rtol: float) -> int:
     """Stages for a tolerance: order ``2s - 1`` grows with the digits asked for.
 
@@ -81,11 +96,6 @@ class Step:
     q: np.ndarray           # (V, s, 4)
     rates: Rates            # batched over the stages (fields, gdot, energy, ...)
     loads: Loads            # the loads at the stage times
-
-
-def _solve(inverse, rhs):
-    """``inverse @ rhs`` for a batch of matrices ``(V, m, m)`` and vectors ``(V, m)``."""
-    return np.einsum("vij,vj->vi", inverse, rhs)
 
 
 class Collocation:
@@ -154,7 +164,14 @@ class Collocation:
                        -np.einsum("vij,vj->vi", h_inv, r.h_t[idx]))
 
     # ------------------------------------------------------------------ one step
-    def _predict(self, h, inverse):
+    def _stage_solve(self, rhs):
+        """``(I - h A (x) J)^-1 rhs`` for ``rhs`` ``(V, s, n)``, through the eigenvalues of ``A``."""
+        mu, T, Tinv = eigen(self.stages)
+        w = np.einsum("ks,vsn->vkn", Tinv, rhs)
+        w = np.einsum("vkij,vkj->vki", self._lu[1], w)
+        return np.einsum("sk,vkn->vsn", T, w).real
+
+    def _predict(self, h):
         """The linearly implicit predictor: one Newton step from the step start held constant,
         ``(I - h A (x) J) Z = h (A 1) (x) udot0 = h c (x) udot0``, and ``Y`` on the constraint's tangent.
 
@@ -162,8 +179,7 @@ class Collocation:
         stays good when the step grows (the steps here grow by 1.5-4x while the transient decays).
         """
         udot, dydu, dydt = self._start
-        V, s, n = self.variants, self.stages, self.u.shape[1]
-        Z = _solve(inverse, (h * self.c[None, :, None] * udot[:, None, :]).reshape(V, s * n)).reshape(V, s, n)
+        Z = self._stage_solve(h * self.c[None, :, None] * udot[:, None, :])
         Y = self.y[:, None, :] + np.einsum("vsn,vyn->vsy", Z, dydu) + (self.c * h)[None, :, None] * dydt[:, None, :]
         return Z, Y
 
@@ -175,11 +191,10 @@ class Collocation:
         """Stages ``(Z, Y)``, their rates and the iteration count for a step ``h``, or ``(None, reason)``."""
         V, s, n = self.variants, self.stages, self.u.shape[1]
         times = self.t + self.c * h
-        if self._lu is None or self._lu[0] != h:
-            blocks = np.einsum("ij,vab->viajb", self.A, self.J).reshape(V, s * n, s * n)
-            self._lu = (h, np.linalg.inv(np.eye(s * n) - h * blocks))
-        inverse = self._lu[1]
-        Z, Y = self._predict(h, inverse)
+        if self._lu is None or self._lu[0] != h:         # the inverses of I - h mu_k J, per variant
+            mu = eigen(s)[0]
+            self._lu = (h, np.linalg.inv(np.eye(n) - h * mu[None, :, None, None] * self.J[:, None, :, :]))
+        Z, Y = self._predict(h)
         scale = self.atol + self.rtol * np.abs(self.u)[:, None, :]
         eta, norm_prev, theta = None, None, None
         rate = self._rate
@@ -200,11 +215,11 @@ class Collocation:
             h_inv = _inverse(r.h_y)
             corr = np.einsum("bij,bj->bi", h_inv, r.h)
             Ft = (r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)).reshape(V, s, n)
-            rhs = -(Z - h * np.einsum("ij,vjn->vin", self.A, Ft)).reshape(V, s * n)
+            rhs = -(Z - h * np.einsum("ij,vjn->vin", self.A, Ft))
             if not np.all(np.isfinite(rhs)):
                 return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
                               "and their parameters, k2 especially")
-            dZ = _solve(inverse, rhs).reshape(V, s, n)
+            dZ = self._stage_solve(rhs)
             dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ.reshape(V * s, n))))
             if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
                 break

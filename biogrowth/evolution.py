@@ -89,6 +89,7 @@ class GrowthSystem:
         self.tol = tol
         # first-order predictor of the equilibrium unknowns: y(u, t) ~ y0 + dy/du (u - u0) + dy/dt (t - t0)
         self._pred = None
+        self._base = None          # (t, loads at t): the reference of :meth:`loads`
         self._layers = list(zip(model.artery, grid.slices, grid.D))
         self._P = np.zeros((grid.size, model.n_dof))
         self._P[np.arange(grid.size), model.dof] = 1.0
@@ -113,9 +114,13 @@ class GrowthSystem:
         return np.stack([fl.s] if mode == "stretch" else [fl.s, fl.lam], axis=-1)
 
     def loads(self, times) -> Loads:
-        """The loads at ``times`` within the interval (the protocol is linear there)."""
+        """The loads at ``times`` within the interval: the protocol is linear there, so they are
+        carried along the rates from the loads at the first time asked for (computed once)."""
         times = np.asarray(times, dtype=float)
-        return Loads.linear(self.load_at(float(times[0])), times - times[0])
+        if self._base is None:
+            self._base = (float(times[0]), self.load_at(float(times[0])))
+        t_ref, base = self._base
+        return Loads.linear(base, times - t_ref)
 
     def check_growth(self, g, t):
         if not np.all(np.isfinite(g)) or np.any(g <= 0):

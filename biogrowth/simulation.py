@@ -169,19 +169,21 @@ class Simulation:
         finite = np.isfinite(np.sum(r, 1) + fl.sigma_rr.sum(1) + loc.tau.sum((1, 2)) + shear.sum(1) + fl.p.sum(1)
                              + fl.M.sum(1) + gdot.sum(1) + fl.g.sum(1) + fl.N + fl.lam + np.asarray(energy)
                              + np.sum(book, 1))
+        # the scalars of every state as Python floats in one conversion per quantity
+        t_all = np.tile(np.asarray(times, dtype=float), len(g) // len(times))
+        scalars = {"t": t_all, "p_i": loads.p_i, "r_i": r[:, 0], "r_o": r[:, -1], "lam": fl.lam, "N": fl.N,
+                   "thickness": r[:, -1] - r[:, 0], "energy": np.asarray(energy, dtype=float)}
+        scalars.update(zip(BOOK_NAMES, np.asarray(book, dtype=float).T))
+        scalars = {k: np.broadcast_to(v, t_all.shape).tolist() for k, v in scalars.items()}
+        layers = {layer.name: (r[:, sl.stop - 1] - r[:, sl.start]).tolist()
+                  for layer, sl in zip(self.artery, m.grid.slices)}
         out = []
         for k in range(len(g)):
-            t = times[k % len(times)]
-            values = {
-                "t": float(t), "p_i": float(loads.p_i[k]), "r_i": float(r[k, 0]), "r_o": float(r[k, -1]),
-                "lam": float(fl.lam[k]), "N": float(fl.N[k]), "thickness": float(r[k, -1] - r[k, 0]),
-                "energy": float(energy[k]),
-                "g": g[k], "gdot": gdot[k], "r": r[k], "sigma_rr": sigma_rr[k],
-                "sigma_tt": sigma_tt[k], "sigma_zz": sigma_zz[k], "sigma_tz": shear[k], "p": p[k], "M": M[k],
-            }
-            for name, value in zip(BOOK_NAMES, book[k]):
-                values[name] = float(value)
-            thick = {layer.name: float(r[k, s.stop - 1] - r[k, s.start]) for layer, s in zip(self.artery, m.grid.slices)}
+            t = t_all[k]
+            values = {name: v[k] for name, v in scalars.items()}
+            values.update(g=g[k], gdot=gdot[k], r=r[k], sigma_rr=sigma_rr[k], sigma_tt=sigma_tt[k],
+                          sigma_zz=sigma_zz[k], sigma_tz=shear[k], p=p[k], M=M[k])
+            thick = {name: v[k] for name, v in layers.items()}
             if not finite[k]:
                 bad = [key for key, v in values.items() if not np.all(np.isfinite(v))]
                 variant = f" in variant {k // len(times)}" if self.variants > 1 else ""

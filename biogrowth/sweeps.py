@@ -403,28 +403,31 @@ def run_batch(scenes: list[dict]) -> list[dict]:
 
     results: list[dict | None] = [None] * len(scenes)
     groups: dict = {}
+    built = [None] * len(scenes)
     for k, scene in enumerate(scenes):
         try:
-            key = batch_key(load_scene(scene))
+            built[k] = load_scene(scene)
+            key = batch_key(built[k])
         except Exception:                          # invalid: run_variant reports it as a row
             key = None
         groups.setdefault(("alone", k) if key is None else key, []).append(k)
     for members in groups.values():
-        _run_group([scenes[k] for k in members], members, results)
+        _run_group([(scenes[k], built[k]) for k in members], members, results)
     return results
 
 
 def _run_group(scenes, members, results):
-    """Run ``scenes`` as one batch into ``results[members]``; on a failure retry without the culprits."""
-    from .scene import _check_finite, load_scene, summarize
+    """Run ``scenes`` (pairs of a mapping and its Scene) as one batch into ``results[members]``; on a
+    failure retry without the culprits."""
+    from .scene import _check_finite, summarize
 
     if len(scenes) <= 1:
-        for k, scene in zip(members, scenes):
+        for k, (scene, _) in zip(members, scenes):
             results[k] = run_variant(scene)
         return
     start = time.perf_counter()
     try:
-        scs = [load_scene(sc) for sc in scenes]
+        scs = [sc for _, sc in scenes]
         sim = Simulation([sc.artery for sc in scs], [sc.protocol for sc in scs], **scs[0].settings())
         histories = sim.run(scs[0].run.end_time)
         steady = sim.steady_state() if scs[0].run.steady_state else [None] * len(scs)
@@ -435,7 +438,7 @@ def _run_group(scenes, members, results):
         bad = sorted(set(getattr(err, "variants", None) or []))
         if bad:
             for v in bad:
-                results[members[v]] = run_variant(scenes[v])
+                results[members[v]] = run_variant(scenes[v][0])
             keep = [v for v in range(len(scenes)) if v not in bad]
             _run_group([scenes[v] for v in keep], [members[v] for v in keep], results)
         else:
