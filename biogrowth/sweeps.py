@@ -35,8 +35,10 @@ integration tolerance (not to rounding); ``batch_size=1`` runs each variant alon
 """
 from __future__ import annotations
 
+import contextlib
 import copy
 import csv
+import ctypes
 import difflib
 import hashlib
 import io
@@ -468,6 +470,48 @@ class SerialExecutor(Executor):
         return fut
 
 
+#: the worker processes a sweep starts use one BLAS / OpenMP thread each: the workers themselves use
+#: the cores (2 workers with 2 OpenBLAS threads each on a 2-core machine took 2.5x the time of 2
+#: single-threaded ones; one process gains nothing from the second thread). A value the user set wins.
+WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
+#: the thread-count setters of the OpenBLAS builds numpy and scipy ship (and of a plain OpenBLAS)
+OPENBLAS_SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads", "openblas_set_num_threads",
+                    "openblas_set_num_threads64_")
+
+
+@contextlib.contextmanager
+def _single_threaded_libraries():
+    saved = {k: os.environ.get(k) for k in WORKER_ENV}
+    os.environ.update({k: v for k, v in WORKER_ENV.items() if saved[k] is None})
+    try:
+        yield
+    finally:
+        for k, v in saved.items():
+            if v is None:
+                os.environ.pop(k, None)
+
+
+def _limit_blas_threads():
+    """In a worker: one thread for every OpenBLAS already loaded (a forked worker inherits the parent's
+    libraries, which read OPENBLAS_NUM_THREADS only when they were loaded). Linux only (it reads
+    /proc/self/maps); elsewhere the workers are spawned and read :data:`WORKER_ENV`."""
+    if any(k in os.environ and os.environ[k] != "1" for k in WORKER_ENV if k.startswith("OPENBLAS")):
+        return                                      # the user asked for threads
+    try:
+        with open("/proc/self/maps", encoding="utf-8") as f:
+            paths = {line.split()[-1] for line in f if "openblas" in line.lower() and "/" in line}
+    except OSError:
+        return
+    for path in paths:
+        try:
+            lib = ctypes.CDLL(path)
+        except OSError:
+            continue
+        setter = next((getattr(lib, name) for name in OPENBLAS_SETTERS if hasattr(lib, name)), None)
+        if setter is not None:
+            setter(1)
+
+
 def _executor(executor, workers, n_tasks):
     """``(executor, owned)``; ``owned`` executors are shut down by the sweep."""
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer))
@@ -477,7 +521,11 @@ def _executor(executor, workers, n_tasks):
     if executor == "serial" or (executor is None and (workers == 1 or n_tasks <= 1)):
         return SerialExecutor(), True
     if executor is None or executor == "process":
-        return ProcessPoolExecutor(max_workers=n), True
+        with _single_threaded_libraries():          # spawned workers read it when they import numpy
+            pool = ProcessPoolExecutor(max_workers=n, initializer=_limit_blas_threads)
+            for _ in range(n):                      # start them now, while the environment says so
+                pool.submit(_limit_blas_threads).result()
+        return pool, True
     if executor == "thread":
         return ThreadPoolExecutor(max_workers=n), True
     if isinstance(executor, Executor):
