@@ -309,8 +309,9 @@ def builtin_scenes() -> list[str]:
 
 
 # ---------------------------------------------------------------------------- reading
-class _Loader(yaml.SafeLoader):
-    """``yaml.SafeLoader`` (no Python objects) reading YAML 1.2 numbers: ``1e-6`` is a float."""
+class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
+    """``yaml.SafeLoader`` (no Python objects) reading YAML 1.2 numbers: ``1e-6`` is a float; on
+    libyaml's parser where PyYAML has it (a built-in scene parses in ~1 ms instead of ~15 ms)."""
 
 
 _Loader.add_implicit_resolver(
