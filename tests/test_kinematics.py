@@ -213,7 +213,10 @@ def test_stress_components_match_the_tensor_formula(e, angles, W):
         F = np.diag(np.exp(e[:, j]))
         terms = 2.0 * F @ (W_i[:, j, None, None] * tensor_dI_dC(F @ F, N1, N2)) @ F
         sigma = terms.sum(axis=0)
-        scale = np.abs(terms).sum(axis=0)
+        # rounding scale: the terms with |N1|, |N2|, so that N1 . N2 = cos(g1 - g2) counts as the sum of
+        # magnitudes it is made of (near g1 - g2 = 90 deg it is a cancellation: relative error ~ eps / cos)
+        bound = 2.0 * F @ (np.abs(W_i[:, j, None, None]) * tensor_dI_dC(F @ F, np.abs(N1), np.abs(N2))) @ F
+        scale = np.abs(bound).sum(axis=0)
         assert_rounding_close(diag[:, j], np.diag(sigma), np.diag(scale), "sigma_bar diagonal")
         assert_rounding_close(shear[j], sigma[1, 2], scale[1, 2], "sigma_bar tz")
         assert_rounding_close(sigma[0, 1], 0.0, scale[0, 1], "sigma_bar rt")
