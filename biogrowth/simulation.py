@@ -376,7 +376,8 @@ class Simulation:
             raise InvalidInputError(f"cannot advance backwards from t = {self.t} to {t}")
         if t not in self.output_times:
             self.output_times = sorted(self.output_times + [t])
-            self.history.meta["output_times"] = self.output_times
+            for h in self.histories:
+                h.meta["output_times"] = self.output_times
             self._solver = None          # restart exactly from the last accepted state
         while self.t < t:
             self.step(t)

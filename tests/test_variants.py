@@ -104,3 +104,16 @@ def test_a_failing_variant_is_named():
     assert info.value.variants == [1]
     with pytest.raises(bg.NoEquilibriumError):              # alone, it says why
         run_alone(bad)
+
+
+def test_advance_and_step_return_one_state_per_variant():
+    scs = scenes("media-hgo-kg0.001", [{"kappa_g": 0.5}, {"kappa_g": 2.0}])
+    sim = bg.Simulation([s.artery for s in scs], [s.protocol for s in scs], **scs[0].settings())
+    at5 = sim.advance(5.0)
+    assert len(at5) == 2 and all(st.t == 5.0 for st in at5)
+    assert at5[0]["r_i"] == at5[1]["r_i"]                  # no growth before onset: kappa_g does not matter yet
+    sim.advance(10.0)
+    after = sim.step(12.0)
+    assert len(after) == 2 and after[0].t == after[1].t > 10.0
+    assert after[0]["g"][0] > after[1]["g"][0] > 1.0       # the softer growth energy grows faster
+    assert all(h.meta["output_times"] == sim.output_times for h in sim.histories)
