@@ -43,11 +43,13 @@ class HGO(ElasticEnergy):
         """Energy, first and second derivative of one family as functions of I4 (or I6)."""
         x = I4 - 1.0
         k1, k2 = self.k1, self.k2
-        ex = np.exp(k2 * x * x)
-        # k1/(2 k2) expm1(k2 x^2), with its limit k1 x^2/2 at k2 = 0 (elementwise: k2 may be per point)
-        w = np.where(k2 > 0, 0.5 * k1 * np.expm1(k2 * x * x) / np.where(k2 > 0, k2, 1.0), 0.5 * k1 * x * x)
+        x2 = x * x
+        kx2 = k2 * x2
+        ex = np.exp(kx2)
+        # k1/(2 k2) expm1(k2 x^2), with its limit k1 x^2/2 where k2 = 0 (k2 may be one value per point)
+        w = 0.5 * k1 * np.divide(np.expm1(kx2), k2, out=x2.copy(), where=k2 > 0)
         dw = k1 * x * ex
-        d2w = k1 * (1.0 + 2.0 * k2 * x * x) * ex
+        d2w = k1 * (1.0 + 2.0 * kx2) * ex
         if self.tension_only:
             on = x > 0
             w, dw, d2w = w * on, dw * on, d2w * on
