@@ -328,10 +328,14 @@ class Collocation:
 
         Solved alone (with bracketing), a load beyond the limit point of the pressure-radius
         curve raises :class:`NoEquilibriumError` naming both pressures, instead of the steps
-        shrinking towards it for ever. In a batch of variants the failing one is not known: the
-        batch stops with a :class:`SolverError` (run the variants alone for the reason).
+        shrinking towards it for ever. In a batch of variants the equilibria of all are solved
+        together: a :class:`SolverError` names the variants without one (run them alone for the
+        reason), or, if all have one, says that the batch cannot go on.
         """
-        if self.variants > 1:
+        if self.variants > 1:                      # the variants without an equilibrium there are named
+            system, t = self.system, self.t + h
+            system.model.solve_many(self.u[:, system.model.dof], system.loads([t]), system.growth,
+                                    (self.y[:, 0], self.y[:, -1]), tol=self.eq_tol, time=np.full(self.variants, t))
             raise SolverError(f"a batch of {self.variants} variants cannot be stepped beyond t = {self.t:g} "
                               f"(step {h:.1e}): {self.NO_CONVERGENCE}", time=self.t)
         self.system.equilibrium(self.u[0], self.t + h)

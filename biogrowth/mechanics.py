@@ -313,8 +313,11 @@ class Model:
         dvdR = R * g ** 3 * self.E
         V = dvdR @ QT
         r2 = s[:, None] + 2.0 * V / lc
-        if not (r2.min() > 0 and math.isfinite(r2.sum())):
-            raise FloatingPointError("non-positive r^2")
+        ok = (r2.min(axis=1) > 0) & np.isfinite(r2.sum(axis=1))
+        if not ok.all():
+            if not ok.any():
+                raise FloatingPointError("non-positive r^2")
+            r2 = np.where(ok[:, None], r2, np.nan)   # those states' fields are NaN: the callers judge each state
         r = np.sqrt(r2)
         e = log_stretches(R, r, lc, g, self.omega2)
         second = derivatives != "none"
@@ -406,8 +409,10 @@ class Model:
     def solve_many(self, g, loads: Loads, growth, guess, tol=None, time=None, fallback=True) -> Fields:
         """Equilibria of a batch of states ``g`` ``(B, N)`` under ``loads`` from ``guess = (s, lam)`` (numbers, or one per state).
 
-        One batched Newton (as in :meth:`solve`); a state it cannot converge is solved alone by
-        :meth:`solve` (bracketing, limit points), or, without ``fallback``, None is returned.
+        One batched Newton (as in :meth:`solve`); a state whose iteration breaks down is held while
+        the others go on. A state it cannot converge is solved alone by :meth:`solve` (bracketing,
+        limit points), or, without ``fallback``, None is returned; with several variants a
+        :class:`SolverError` names the variants of those states.
         Returns batched fields with derivatives in ``y``.
         """
         tol = tol or self.EQUILIBRIUM_TOL
@@ -416,15 +421,18 @@ class Model:
         x = np.log(np.broadcast_to(np.asarray(guess[0], dtype=float), (B,))).copy()
         lam = loads.value.copy() if stretch else np.broadcast_to(np.asarray(guess[1], dtype=float), (B,)).copy()
         done = np.zeros(B, dtype=bool)
+        failed = np.zeros(B, dtype=bool)          # states whose Newton broke down: held, judged at the end
         with np.errstate(all="ignore"):
             for _ in range(40):
                 try:
                     fl = self.fields(g, np.exp(x), lam, growth, "y")
-                except FloatingPointError:
+                except FloatingPointError:         # every state unphysical
+                    failed = ~done
                     break
                 h, J, _, _, scale = self.constraint(fl, loads)
-                done = done | np.all(np.abs(h) <= tol * scale, axis=1)
-                if done.all() or not np.all(np.isfinite(h)):
+                failed |= ~done & ~(np.all(np.isfinite(h), axis=1) & np.all(np.isfinite(J), axis=(1, 2)))
+                done |= ~failed & np.all(np.abs(h) <= tol * scale, axis=1)
+                if (done | failed).all():
                     break
                 if stretch:
                     dx, dl = -h[:, 0] / (J[:, 0, 0] * fl.s), np.zeros(B)
@@ -434,13 +442,12 @@ class Model:
                     dx, dl = -(d * h[:, 0] - b * h[:, 1]) / det, -(a * h[:, 1] - c * h[:, 0]) / det
                 step = np.minimum(1.0, np.minimum(0.5 / np.maximum(np.abs(dx), 1e-300),
                                                   0.2 * lam / np.maximum(np.abs(dl), 1e-300)))
-                step = np.where(done, 0.0, step)
-                done = done | ((np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam))   # converged to rounding
-                if not (np.all(np.isfinite(step * dx)) and np.all(np.isfinite(step * dl))):
-                    break
-                x, lam = x + step * dx, lam + step * dl
-                if np.any(lam <= 0):
-                    break
+                moving = ~(done | failed)
+                done |= moving & (np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam)   # converged to rounding
+                x_new, lam_new = x + step * dx, lam + step * dl
+                broke = moving & ~(np.isfinite(x_new) & np.isfinite(lam_new) & (lam_new > 0))
+                failed |= broke
+                x, lam = np.where(moving & ~broke, x_new, x), np.where(moving & ~broke, lam_new, lam)
         if done.all():
             return fl
         if not fallback:

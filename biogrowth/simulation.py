@@ -443,7 +443,15 @@ class Simulation:
         after = t + 1e-12          # laws and axial mode as they hold just after t
         system = GrowthSystem(self.model, self._laws(after), probe._load_at(after), probe.M_h,
                               (self.guess[0][0], self.guess[1][0]))
-        u = (self.u if guess is None else np.array(guess, dtype=float, ndmin=2)).copy()
+        if guess is None:
+            u = self.u.copy()
+        else:
+            u = np.array(guess, dtype=float, ndmin=2)
+            if u.shape[1:] != (self.model.n_dof,) or len(u) not in (1, self.variants):
+                raise InvalidInputError(f"steady_state guess must hold {self.model.n_dof} values of g (one per "
+                                        f"degree of freedom){' per variant' if self.variants > 1 else ''}; got "
+                                        f"shape {np.shape(guess)}", key="guess")
+            u = np.repeat(u, self.variants // len(u), axis=0)
         y = self._unknowns(system, t, u, self.guess)
         r = self._steady_newton(system, t, u, y)
         # a steady state has no history: its bookkeeping integrals are zero

@@ -418,9 +418,14 @@ def run_batch(scenes: list[dict]) -> list[dict]:
     return results
 
 
-def _run_group(scenes, members, results):
-    """Run ``scenes`` (pairs of a mapping and its Scene) as one batch into ``results[members]``; on a
-    failure retry without the culprits."""
+def _run_group(scenes, members, results, retries=1):
+    """Run ``scenes`` (pairs of a mapping and its Scene) as one batch into ``results[members]``.
+
+    On a failure the variants it names run alone, the others as a batch again (or, when the
+    failure names none, as two halves) -- ``retries`` times at most, then every one alone. The
+    number of batch attempts is bounded however many variants fail (a failed attempt may have
+    crawled towards a limit point, which costs about one run alone).
+    """
     from .scene import _check_finite, summarize
 
     if len(scenes) <= 1:
@@ -436,17 +441,18 @@ def _run_group(scenes, members, results):
         summaries = [summarize(sc, sim, h, st) for sc, h, st in zip(scs, histories, steady)]
         for summary in summaries:
             _check_finite(summary, sim)
-    except (BiogrowthError, ArithmeticError, np.linalg.LinAlgError) as err:
+    except Exception as err:                    # anything (a law that does not batch, too): retry smaller
         bad = sorted(set(getattr(err, "variants", None) or []))
-        if bad:
-            for v in bad:
-                results[members[v]] = run_variant(scenes[v][0])
-            keep = [v for v in range(len(scenes)) if v not in bad]
-            _run_group([scenes[v] for v in keep], [members[v] for v in keep], results)
-        else:
-            half = len(scenes) // 2
-            _run_group(scenes[:half], members[:half], results)
-            _run_group(scenes[half:], members[half:], results)
+        for v in bad:
+            results[members[v]] = run_variant(scenes[v][0])
+        keep = [v for v in range(len(scenes)) if v not in bad]
+        parts = [keep] if bad else [keep[:len(keep) // 2], keep[len(keep) // 2:]]
+        for part in parts:
+            if retries > 0:
+                _run_group([scenes[v] for v in part], [members[v] for v in part], results, retries - 1)
+            else:
+                for v in part:
+                    results[members[v]] = run_variant(scenes[v][0])
         return
     wall = (time.perf_counter() - start) / len(scs)
     for k, summary in zip(members, summaries):
@@ -523,8 +529,9 @@ def _executor(executor, workers, n_tasks):
     if executor is None or executor == "process":
         with _single_threaded_libraries():          # spawned workers read it when they import numpy
             pool = ProcessPoolExecutor(max_workers=n, initializer=_limit_blas_threads)
-            for _ in range(n):                      # start them now, while the environment says so
-                pool.submit(_limit_blas_threads).result()
+            # start every worker now, while the environment says so: n tasks at once (a finished one
+            # would let a spawning pool reuse its worker instead of starting the next)
+            wait([pool.submit(_limit_blas_threads) for _ in range(n)])
         return pool, True
     if executor == "thread":
         return ThreadPoolExecutor(max_workers=n), True

@@ -15,6 +15,8 @@ from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 import numpy as np
 import pytest
 
+from biogrowth import register_law
+from biogrowth.constitutive import NeoHookean
 from biogrowth.errors import InvalidInputError
 from biogrowth.sweeps import (JSONL, Progress, SerialExecutor, SweepResult, add_sweep_command, apply_parameters,
                              base_dict, expand_grid, figure4_via_sweep, latin_hypercube, parse_params,
@@ -287,3 +289,32 @@ def test_batched_numbers_are_the_same_on_every_executor(batched):
                        batch_size=3)
     for c, values in _numbers(batched).items():
         np.testing.assert_allclose(result.array(c), values, rtol=1e-12, atol=0, err_msg=c)
+
+
+class BranchyNeoHookean(NeoHookean):
+    """A law that declares a batch parameter but branches on it (``if mu > 5``): it cannot batch."""
+
+    law = "branchy-test"
+    batched_calls = 0
+
+    def hessian(self, I):
+        BranchyNeoHookean.batched_calls += np.ndim(self.mu) > 0
+        if self.mu > 5.0:
+            raise AssertionError("unreachable in this test")
+        return super().hessian(I)
+
+
+register_law("elastic", "branchy-test", BranchyNeoHookean)
+
+
+def test_a_law_that_does_not_batch_falls_back_to_single_runs():
+    """The batch raises (the truth value of an array); the variants then run alone and are rows."""
+    base = apply_parameters(base_dict("media-neohookean-kg0.001"), FAST)
+    base["layers"][0]["elastic"]["law"] = "branchy-test"
+    grid = {"mu": [3.0, 3.5, 4.0, 4.5], "K": [20.0, 30.0, 40.0, 50.0]}
+    batched = sweep(base, grid, executor="serial", progress=False, batch_size=4)
+    assert BranchyNeoHookean.batched_calls > 0                # the batches were tried
+    alone = sweep(base, grid, executor="serial", progress=False, batch_size=1)
+    assert batched.column("status") == ["ok"] * 16
+    for c, values in _numbers(alone).items():
+        np.testing.assert_allclose(batched.array(c), values, rtol=1e-12, atol=0, err_msg=c)

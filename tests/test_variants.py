@@ -117,3 +117,41 @@ def test_advance_and_step_return_one_state_per_variant():
     assert len(after) == 2 and after[0].t == after[1].t > 10.0
     assert after[0]["g"][0] > after[1]["g"][0] > 1.0       # the softer growth energy grows faster
     assert all(h.meta["output_times"] == sim.output_times for h in sim.histories)
+
+
+def test_a_broken_state_does_not_stop_the_others():
+    """The batched equilibrium Newton holds a state whose iteration breaks down and names only it."""
+    scs = scenes("media-hgo-kg0.001", [{}, {"kappa_g": 0.1}, {"kappa_g": 3.0}])
+    sim = bg.Simulation([s.artery for s in scs], [s.protocol for s in scs], **scs[0].settings())
+    sim.run(12.0)
+    m = sim.model
+    g = sim.u[:, m.dof] * 1.01                              # every variant needs a few iterations
+    loads, laws = sim._loads([12.0], 12.0 + 1e-12), m.growth_laws(12.0)
+    assert m.solve_many(g, loads, laws, sim.guess, fallback=False) is not None
+    g[1] = 0.2                                               # variant 1 alone is unphysical
+    with pytest.raises(SolverError) as info:
+        m.solve_many(g, loads, laws, sim.guess, time=np.full(3, 12.0))
+    assert info.value.variants == [1]
+
+
+def test_a_variant_losing_its_equilibrium_during_growth_is_named():
+    """After onset the pressure rises past the limit point of the softest wall (mu = 3 kPa) only."""
+    press = [[0.0, 0.0], [5.0, 0.7364831203932644], [10.0, 0.9206039004915805], [13.0, 2.3], [20.0, 2.3]]
+    scs = scenes("media-neohookean-kg0.001", [{"mu": m, "loading.pressure": press} for m in (4.2, 3.0, 4.4)],
+                 **{"run.nodes_per_layer": 6, "run.rtol": 1e-4})
+    with pytest.raises(SolverError) as info:
+        run_batch(scs)
+    assert info.value.variants == [1] and 10.0 < info.value.time < 13.0
+
+
+def test_steady_state_guess_for_a_batch():
+    scs = scenes("media-hgo-kg0.001", [{"kappa_g": 0.5}, {"kappa_g": 2.0}])
+    sim = bg.Simulation([s.artery for s in scs], [s.protocol for s in scs], **scs[0].settings())
+    sim.advance(10.0)
+    n = sim.model.n_dof
+    one = sim.steady_state(guess=np.full(n, 1.1))            # one guess for every variant
+    two = sim.steady_state(guess=np.full((2, n), 1.1))
+    for a, b in zip(one, two):
+        np.testing.assert_allclose(a["g"], b["g"], rtol=1e-12)
+    with pytest.raises(InvalidInputError, match="guess"):
+        sim.steady_state(guess=np.ones(n + 1))

@@ -123,8 +123,10 @@ class QuadraticGrowthEnergy(GrowthEnergy):
         self.modulus = self.kappa_g.steps[0][1]
 
     def structure(self):
-        # variants batch together when their schedules step at the same times
-        return (type(self), tuple(self.kappa_g.breakpoints), self.kappa_hat > 0)
+        # variants batch together when their schedules step at the same times (kappa_g's values and
+        # kappa_hat may differ; a subclass's other parameters may not)
+        rest = {k: v for k, v in self.parameters().items() if k not in ("kappa_g", "kappa_hat")}
+        return (type(self), repr(sorted(rest.items())), tuple(self.kappa_g.breakpoints), self.kappa_hat > 0)
 
     def energy(self, g, I):
         return 0.5 * self.modulus * (g - 1.0) ** 2
