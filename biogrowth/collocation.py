@@ -338,4 +338,6 @@ class Collocation:
                                     (self.y[:, 0], self.y[:, -1]), tol=self.eq_tol, time=np.full(self.variants, t))
             raise SolverError(f"a batch of {self.variants} variants cannot be stepped beyond t = {self.t:g} "
                               f"(step {h:.1e}): {self.NO_CONVERGENCE}", time=self.t)
+        y = self.y[0]                              # from the last accepted equilibrium, not the interval's start
+        self.system.guess = [float(y[0]), float(y[-1]) if len(y) > 1 else self.system.guess[1]]
         self.system.equilibrium(self.u[0], self.t + h)

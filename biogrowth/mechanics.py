@@ -586,12 +586,14 @@ class Model:
                 requested=target, largest=None, time=time)
         direction = 1.0 if P0 < target else -1.0
         dx, best, xa, Pa = 0.02, P0, x, P0
+        overflow = False
         while True:
             xb = xa + direction * dx
             Pb, _ = pressure(xb)
             if not np.isfinite(Pb):
                 dx *= 0.3                       # overshoot into overflow: come back closer
                 if dx < 1e-8:
+                    overflow = True
                     break
                 continue
             best = max(best, Pb)
@@ -615,6 +617,12 @@ class Model:
             if not (x_lo_limit < xa < x_hi_limit):
                 break
         where = f" at t = {time:g}" if time is not None else ""
+        if overflow:                              # the search ran into non-finite stresses, not a maximum
+            raise NoEquilibriumError(
+                f"no equilibrium{where} for the internal pressure {target:.6g} kPa: the wall stresses are "
+                f"not finite beyond r_i = {np.exp(0.5 * xa):.6g} mm (lowest pressure found {min(Pa, P0):.6g}, "
+                f"highest {best:.6g} kPa); the load may be past a limit point, or the laws overflow "
+                f"(check the moduli, k2 especially)", requested=target, largest=None, time=time)
         if direction > 0:
             raise NoEquilibriumError(
                 f"no equilibrium{where}: the internal pressure {target:.6g} kPa exceeds the largest "

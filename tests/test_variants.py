@@ -134,14 +134,21 @@ def test_a_broken_state_does_not_stop_the_others():
     assert info.value.variants == [1]
 
 
+PAST_LIMIT = [[0.0, 0.0], [5.0, 0.7364831203932644], [10.0, 0.9206039004915805], [13.0, 2.3], [20.0, 2.3]]
+
+
 def test_a_variant_losing_its_equilibrium_during_growth_is_named():
     """After onset the pressure rises past the limit point of the softest wall (mu = 3 kPa) only."""
-    press = [[0.0, 0.0], [5.0, 0.7364831203932644], [10.0, 0.9206039004915805], [13.0, 2.3], [20.0, 2.3]]
-    scs = scenes("media-neohookean-kg0.001", [{"mu": m, "loading.pressure": press} for m in (4.2, 3.0, 4.4)],
+    scs = scenes("media-neohookean-kg0.001", [{"mu": m, "loading.pressure": PAST_LIMIT} for m in (4.2, 3.0, 4.4)],
                  **{"run.nodes_per_layer": 6, "run.rtol": 1e-4})
     with pytest.raises(SolverError) as info:
         run_batch(scs)
     assert info.value.variants == [1] and 10.0 < info.value.time < 13.0
+    # alone it says why: the limit point, reached while the pressure rises (largest ~ requested)
+    with pytest.raises(bg.NoEquilibriumError) as alone:
+        run_alone(scs[1])
+    err = alone.value
+    assert 10.0 < err.time < 13.0 and 0.999 * err.requested < err.largest <= err.requested
 
 
 def test_steady_state_guess_for_a_batch():
