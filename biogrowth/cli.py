@@ -18,44 +18,18 @@ import json
 import os
 import signal
 import sys
-import tempfile
 import traceback
 import warnings
 from pathlib import Path
 
 from .errors import BiogrowthError, InvalidInputError, one_line
+from .files import atomic_write
 
 #: what a successful run writes, in the order written (summary.json last: it marks a complete run)
 OUTPUTS = ("history.npz", "history.csv", "growth.png", "summary.json")
 #: what a failed or interrupted run writes: the history so far
 PARTIAL = ("history-partial.npz", "history-partial.csv")
 EXIT_OK, EXIT_ERROR, EXIT_INVALID, EXIT_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
-
-
-def _umask() -> int:
-    mask = os.umask(0)
-    os.umask(mask)
-    return mask
-
-
-def _atomic_write(path: Path, write):
-    """Write through a temporary file in the same folder, then rename (no partial outputs).
-
-    ``write(tmp_path)`` writes the content; it is flushed to disk before the rename, and the
-    file gets the permissions of a normally created one.
-    """
-    path = Path(path)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=path.suffix)
-    os.close(fd)
-    try:
-        write(tmp)
-        with open(tmp, "rb") as fh:
-            os.fsync(fh.fileno())
-        os.chmod(tmp, 0o666 & ~_umask())
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _remove_outputs(out: Path):
@@ -107,8 +81,8 @@ def _save_partial(out: Path, history, err) -> str:
         t = getattr(err, "time", None)
         history.meta["failed"] = {"error": one_line(err) or type(err).__name__,
                                   "time": None if t is None else float(t)}
-        _atomic_write(out / PARTIAL[0], history.save)
-        _atomic_write(out / PARTIAL[1], history.to_csv)
+        atomic_write(out / PARTIAL[0], history.save)
+        atomic_write(out / PARTIAL[1], history.to_csv)
     except Exception as save_err:                  # never hide the run's own error behind this one
         return f"; the history so far could not be saved ({type(save_err).__name__}: {one_line(save_err)})"
     return (f"; the history up to t = {float(history.t[-1]):g} ({len(history)} state{'s' if len(history) != 1 else ''}) is saved in "
@@ -126,11 +100,11 @@ def cmd_run(args):
     try:
         summary, history, sim, sc = execute(scene)
         history.meta["output_times"] = list(sc.run.output_times)
-        _atomic_write(out / "history.npz", history.save)
-        _atomic_write(out / "history.csv", history.to_csv)
-        _atomic_write(out / "growth.png", lambda p: plot_history(history, p, sc.name))
+        atomic_write(out / "history.npz", history.save)
+        atomic_write(out / "history.csv", history.to_csv)
+        atomic_write(out / "growth.png", lambda p: plot_history(history, p, sc.name))
         text = json.dumps(summary, indent=2, allow_nan=False)
-        _atomic_write(out / "summary.json", lambda p: Path(p).write_text(text))
+        atomic_write(out / "summary.json", lambda p: Path(p).write_text(text))
     except Exception as err:
         stop = err if isinstance(err, BiogrowthError) else _interruption(err)
         if stop is None:

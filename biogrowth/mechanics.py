@@ -167,13 +167,19 @@ def _same_shape(arteries):
     """Variants batch together when they differ only in the laws' batch parameters."""
     first = arteries[0]
     for k, other in enumerate(arteries[1:], 1):
-        same = len(other) == len(first) and all(
-            a.name == b.name and a.inner_radius == b.inner_radius and a.outer_radius == b.outer_radius
-            and a.omega1.to_scene() == b.omega1.to_scene() and a.omega2.to_scene() == b.omega2.to_scene()
-            for a, b in zip(first, other))
-        if not same:
-            raise InvalidInputError(f"variant {k} differs from variant 0 in its layers, radii or eigenstrains; "
-                                    "a batch of variants shares its geometry (run such variants separately)")
+        if len(other) != len(first):
+            raise InvalidInputError(f"variant {k} has {len(other)} layer(s), variant 0 {len(first)}; the variants of "
+                                    "a batch share their geometry (run such variants separately)")
+        for i, (a, b) in enumerate(zip(first, other)):
+            for what, x, y in (("name", a.name, b.name), ("inner_radius", a.inner_radius, b.inner_radius),
+                               ("outer_radius", a.outer_radius, b.outer_radius),
+                               ("eigenstrain.omega1", a.omega1.to_scene(), b.omega1.to_scene()),
+                               ("eigenstrain.omega2", a.omega2.to_scene(), b.omega2.to_scene())):
+                if x != y:
+                    raise InvalidInputError(
+                        f"variant {k} differs from variant 0 in layers.{i}.{what} ({y!r} against {x!r}); the variants "
+                        "of a batch share their geometry, layer names and eigenstrains (run such variants separately)",
+                        key=f"layers.{i}.{what}")
 
 
 class Model:

@@ -47,12 +47,13 @@ class Simulation:
     of ``V`` protocols (or one for all): the variants of a parameter study, advanced together by
     the collocation integrator -- every evaluation serves every variant, the steps are common
     and set by the worst variant. There is then one :class:`History` per variant
-    (``histories``); ``step``, ``advance`` and ``steady_state`` return one state per variant and
-    ``run`` the list of histories. Variants share the geometry, the law classes and their
+    (``histories``; ``history`` is None for more than one); ``step``, ``advance``, ``iterate`` and ``steady_state``
+    give a list of states (one per variant) and ``run`` the list of histories -- also for a list
+    of one artery. Variants share the geometry, the law classes and their
     switches (:mod:`biogrowth.constitutive.batch`), the axial mode and the event times.
     """
 
-    def __init__(self, artery: Artery, protocol: Protocol, *, homeostatic_time: float,
+    def __init__(self, artery: Artery | list[Artery], protocol: Protocol | list[Protocol], *, homeostatic_time: float,
                  onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "collocation",
                  output_times=(), pre_onset_samples: int = 10, end_time: float | None = None,
                  max_steps: int = 200_000):
@@ -63,10 +64,14 @@ class Simulation:
                 f"growth times must satisfy 0 <= homeostatic_time <= onset_time; got {t_h}, {t_on}")
         if method not in METHODS:
             raise InvalidInputError(f"method must be one of {sorted(METHODS)}; got {method!r}")
+        #: True when the arteries were given as a list: states and histories then come as lists too
+        self.batched = not isinstance(artery, Artery)
         arteries = [artery] if isinstance(artery, Artery) else list(artery)
         protocols = [protocol] * len(arteries) if isinstance(protocol, Protocol) else list(protocol)
         V = len(arteries)
-        if V == 0 or len(protocols) != V:
+        if V == 0:
+            raise InvalidInputError("a batch of variants needs at least one artery; got an empty list")
+        if len(protocols) != V:
             raise InvalidInputError(f"a batch of variants needs one protocol per artery (or one for all); got "
                                     f"{len(arteries)} arteries and {len(protocols)} protocols")
         if V > 1:
@@ -150,8 +155,8 @@ class Simulation:
         return lambda t: self._loads([t], t_mid)
 
     def _one(self, states):
-        """The state of each variant: a :class:`State`, or a list of them for a batch of variants."""
-        return states[0] if self.variants == 1 else states
+        """The state of each variant: a :class:`State`, or a list of them when the arteries came as a list."""
+        return list(states) if self.batched else states[0]
 
     # ------------------------------------------------------------------ recording
     def _states(self, times, fl, loads, gdot, energy, book):

@@ -48,7 +48,6 @@ import math
 import os
 import re
 import sys
-import tempfile
 import time
 from concurrent.futures import (FIRST_COMPLETED, Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor,
                                 wait)
@@ -57,6 +56,7 @@ from pathlib import Path
 import numpy as np
 
 from .errors import BiogrowthError, InvalidInputError, one_line, short_repr
+from .files import atomic_text
 from .simulation import Simulation
 
 #: the file names written into ``out``
@@ -65,9 +65,9 @@ JSONL, CSV, BASE = "sweep.jsonl", "sweep.csv", "base_scene.json"
 LAYER_SECTIONS = ("elastic", "growth_energy", "dissipation", "eigenstrain")
 #: top-level sections searched for a short name that no layer has
 TOP_SECTIONS = ("run", "growth")
-#: the most variants one task runs together (:func:`run_batch`)
+#: the most variants one task runs together by default (:func:`run_batch`)
 BATCH_SIZE = 100
-#: a sweep is cut into at least this many tasks (when it has as many variants), to keep workers busy
+#: by default a sweep is cut into at least this many tasks (when it has as many variants), for the workers
 MIN_TASKS = 8
 #: outputs whose sensitivities ``sweep(..., sensitivities=True)`` reports (suffixes of the columns)
 SENSITIVITY_OUTPUTS = ("thickness", "g_inner", "g_outer", "r_i")
@@ -666,12 +666,12 @@ class SweepResult:
 
     def to_csv(self, path):
         """Write the table as CSV (floats in full precision; empty cells where a value is missing)."""
-        _atomic_text(Path(path), self.csv_text())
+        atomic_text(Path(path), self.csv_text())
 
     def to_jsonl(self, path):
         """Write the rows as JSON lines ``{"key": ..., "row": {...}}`` (lossless)."""
         text = "".join(json.dumps({"key": k, "row": r}) + "\n" for k, r in zip(self.keys, self.rows))
-        _atomic_text(Path(path), text)
+        atomic_text(Path(path), text)
 
     @classmethod
     def read(cls, path) -> "SweepResult":
@@ -687,17 +687,6 @@ def _cell(value):
     if isinstance(value, (list, dict)):
         return json.dumps(value)
     return value
-
-
-def _atomic_text(path: Path, text: str):
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "w", newline="") as fh:
-            fh.write(text)
-        os.replace(tmp, path)
-    finally:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
 
 
 def _read_jsonl(path: Path) -> dict:
@@ -725,7 +714,7 @@ def _finite(value):
 # ---------------------------------------------------------------------------- the sweep
 def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, workers=None,
           overrides=None, sensitivities=False, sensitivity_step=0.01, sensitivity_outputs=None,
-          progress=None, batch_size=BATCH_SIZE) -> SweepResult:
+          progress=None, batch_size=None) -> SweepResult:
     """Run ``base_scene`` over a grid or a list of samples; one row per variant, in variant order.
 
     * ``base_scene`` -- a scene mapping, a file path, a built-in name or a :class:`Scene`;
@@ -745,16 +734,18 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
       relative step ``sensitivity_step`` (2 more runs per variant and name); outputs are the
       columns ending in ``sensitivity_outputs`` (default :data:`SENSITIVITY_OUTPUTS`);
     * ``progress`` -- a progress bar on stderr: None draws it when stderr is a terminal;
-    * ``batch_size`` -- at most this many variants per task, run together as batches of variants
-      of one shape (:func:`run_batch`: one vectorised simulation, common steps); a sweep is cut
-      into at least :data:`MIN_TASKS` tasks when it has as many variants, in variant order, so
-      that the batches -- and the numbers -- are the same on every executor; 1 runs every variant
-      alone.
+    * ``batch_size`` -- variants per task, run together as batches of variants of one shape
+      (:func:`run_batch`: one vectorised simulation, common steps); tasks are cut in variant order,
+      so that the batches -- and the numbers -- are the same on every executor. None (default):
+      up to :data:`BATCH_SIZE`, and small enough for at least :data:`MIN_TASKS` tasks (so a sweep
+      of fewer than 16 variants runs each alone); a number: exactly that many (1: each alone).
 
     Variants that fail are rows with ``status = "failed"`` and the ``error``. If the executor
     itself fails a task (a worker died), the row says ``executor: ...`` and is not stored in
     ``sweep.jsonl``, so that a resumed sweep runs it again.
     """
+    if batch_size is not None:
+        batch_size = _check_batch_size(batch_size)
     base = base_dict(base_scene)
     variants = _variants(grid_or_samples)
     names = list(dict.fromkeys(n for v in variants for n in v))
@@ -813,7 +804,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
         out.mkdir(parents=True, exist_ok=True)
         if resume:
             stored = _read_jsonl(out / JSONL)
-        _atomic_text(out / BASE, json.dumps(base, indent=2) + "\n")
+        atomic_text(out / BASE, json.dumps(base, indent=2) + "\n")
     todo = [k for k, plan in enumerate(plans) if plan[0] not in stored]
     needed = list(dict.fromkeys(s for k in todo if not isinstance(plans[k][2], BiogrowthError)
                                 for s in [plans[k][2]] + [x for pair in plans[k][3].values() for x in pair]))
@@ -877,7 +868,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
         bar.update(failed=row["status"] != "ok")
 
     # tasks depend on the variants alone, never on the executor: the same batches, the same numbers
-    size = max(1, min(_check_batch_size(batch_size), math.ceil(len(needed) / MIN_TASKS)))
+    size = batch_size or max(1, min(BATCH_SIZE, math.ceil(len(needed) / MIN_TASKS)))
     queue = [needed[i:i + size] for i in range(0, len(needed), size)]
     pool, owned = _executor(executor, workers, len(queue))
     limit = 1 if isinstance(pool, SerialExecutor) else max(len(queue), 1)
@@ -1072,6 +1063,8 @@ def cmd_sweep(args):
         raise InvalidInputError(f"--out {str(out)!r} is a file, not a folder; choose another --out")
     if args.workers is not None and args.workers < 1:
         raise InvalidInputError(f"--workers must be >= 1; got {args.workers}")
+    if args.batch_size is not None and args.batch_size < 1:
+        raise InvalidInputError(f"--batch-size must be >= 1; got {args.batch_size}")
     executor = "thread" if args.threads else None
     result = sweep(args.scene, grid, executor=executor, out=out, resume=args.resume, workers=args.workers,
                    overrides=overrides, sensitivities=args.sensitivities, batch_size=args.batch_size)

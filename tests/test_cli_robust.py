@@ -11,6 +11,7 @@ import copy
 import json
 import os
 import signal
+import stat
 import subprocess
 import sys
 import time
@@ -22,6 +23,7 @@ import yaml
 
 import biogrowth as bg
 from biogrowth import cli
+from biogrowth.files import atomic_text, atomic_write
 
 from test_fuzz import BASE
 
@@ -225,8 +227,20 @@ def test_atomic_write_leaves_nothing_when_the_writer_fails(tmp_path):
         raise OSError("disk full")
 
     with pytest.raises(OSError):
-        cli._atomic_write(target, failing)
+        atomic_write(target, failing)
     assert json.loads(target.read_text()) == {"old": True} and hidden(tmp_path) == []
+
+
+def test_sweep_files_get_normal_permissions(tmp_path):
+    """The atomic writer shared by the CLI and the sweeps gives a file the mode of a normal one."""
+    old = os.umask(0o022)
+    try:
+        atomic_text(tmp_path / "table.csv", "a,b\n")
+        (tmp_path / "plain.csv").write_text("a,b\n")
+    finally:
+        os.umask(old)
+    mode = lambda name: stat.S_IMODE((tmp_path / name).stat().st_mode)  # noqa: E731
+    assert mode("table.csv") == mode("plain.csv") == 0o644
 
 
 # ---------------------------------------------------------------------------- killed part-way

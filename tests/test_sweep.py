@@ -318,3 +318,18 @@ def test_a_law_that_does_not_batch_falls_back_to_single_runs():
     assert batched.column("status") == ["ok"] * 16
     for c, values in _numbers(alone).items():
         np.testing.assert_allclose(batched.array(c), values, rtol=1e-12, atol=0, err_msg=c)
+
+
+def test_an_explicit_batch_size_is_the_task_size(serial, tmp_path):
+    """batch_size=4 runs the 4-variant grid as one batch (one shared wall time), within rtol of alone;
+    a bad batch_size is refused before anything is written."""
+    result = sweep(BASE, GRID, executor="serial", overrides=FAST, progress=False, batch_size=4)
+    assert len(set(result.column("wall_s"))) == 1 and len(set(result.column("steps"))) == 1
+    for c in ("t11.thickness", "t11.g_inner", "steady.g_inner"):
+        np.testing.assert_allclose(result.array(c), serial.array(c), rtol=10 * FAST["run.rtol"], err_msg=c)
+    out = tmp_path / "kept"
+    sweep(BASE, {"kappa_g": [100.0]}, executor="serial", overrides=FAST, progress=False, out=out)
+    before = (out / JSONL).read_text()
+    with pytest.raises(InvalidInputError, match="batch_size must be a whole number >= 1"):
+        sweep(BASE, GRID, executor="serial", overrides=FAST, progress=False, out=out, resume=False, batch_size=0)
+    assert (out / JSONL).read_text() == before

@@ -162,3 +162,14 @@ def test_steady_state_guess_for_a_batch():
         np.testing.assert_allclose(a["g"], b["g"], rtol=1e-12)
     with pytest.raises(InvalidInputError, match="guess"):
         sim.steady_state(guess=np.ones(n + 1))
+
+
+def test_a_list_of_one_artery_is_a_batch_of_one():
+    sc = scenes("media-hgo-kg0.001", [{}])[0]
+    sim = bg.Simulation([sc.artery], [sc.protocol], **sc.settings())
+    histories = sim.run(sc.run.end_time)
+    steady = sim.steady_state()
+    assert isinstance(histories, list) and len(histories) == 1 and isinstance(steady, list)
+    alone, alone_steady = run_alone(sc)
+    np.testing.assert_allclose(histories[0]["g"][-1], alone["g"][-1], rtol=1e-12)
+    np.testing.assert_allclose(steady[0]["g"], alone_steady["g"], rtol=1e-12)

@@ -37,9 +37,13 @@ def stack(laws):
     first = laws[0]
     if len(laws) == 1:
         return first
-    if any(law.structure() != first.structure() for law in laws[1:]):
-        raise InvalidInputError(f"laws of different structure cannot be batched: {first!r} and "
-                                f"{next(law for law in laws if law.structure() != first.structure())!r}")
+    other = next((k for k, law in enumerate(laws) if law.structure() != first.structure()), None)
+    if other is not None:
+        free = ", ".join(first.batch_parameters) or "none"
+        raise InvalidInputError(
+            f"laws of different structure cannot be batched: variant {other} has {laws[other]!r}, variant 0 "
+            f"{first!r}; variants may differ only in the batch parameters of a law ({free}), and not in a "
+            f"switch such as k1 > 0 (fibres) or kappa_hat > 0 (gradient term)")
     if hasattr(first, "terms"):                     # a sum: stack term by term
         out = copy.copy(first)
         out.terms = tuple(stack(t) for t in zip(*(law.terms for law in laws)))
