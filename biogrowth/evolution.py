@@ -63,9 +63,11 @@ def _inverse(A):
     """Inverses of a batch ``(B, n, n)`` of 1x1 or 2x2 constraint Jacobians, in closed form."""
     if A.shape[-1] == 1:
         return 1.0 / A
+    out = np.empty_like(A)
     det = A[:, 0, 0] * A[:, 1, 1] - A[:, 0, 1] * A[:, 1, 0]
-    return np.stack([np.stack([A[:, 1, 1], -A[:, 0, 1]], -1),
-                     np.stack([-A[:, 1, 0], A[:, 0, 0]], -1)], -2) / det[:, None, None]
+    out[:, 0, 0], out[:, 1, 1] = A[:, 1, 1] / det, A[:, 0, 0] / det
+    out[:, 0, 1], out[:, 1, 0] = -A[:, 0, 1] / det, -A[:, 1, 0] / det
+    return out
 
 
 class GrowthSystem:
@@ -93,10 +95,15 @@ class GrowthSystem:
         self._layers = list(zip(model.artery, grid.slices, grid.D))
         self._P = np.zeros((grid.size, model.n_dof))
         self._P[np.arange(grid.size), model.dof] = 1.0
+        self._nodal = model.n_dof == grid.size    # every node its own dof: P is the identity
         moduli = [law.quadratic_modulus for law in model.dissipation]
         self._K = (np.concatenate([np.broadcast_to(np.reshape(k, (-1, 1)), (V, s.stop - s.start))
                                    for k, s in zip(moduli, grid.slices)], axis=1)
                    if all(k is not None for k in moduli) else None)      # (V, N)
+
+    def to_dofs(self, a):
+        """Sum a nodal array ``(..., N)`` over the nodes of each degree of freedom: ``a @ P``."""
+        return a if self._nodal else a @ self._P
 
     def per_state(self, a, B):
         """A per-variant array ``(V, ...)`` repeated for a batch of ``B`` states (variant-major); with
@@ -168,7 +175,7 @@ class GrowthSystem:
         Batched: ``omega`` ``(B, N)``, ``B`` ``(B, n_dof)``; returns ``udot``, the tangent
         ``sum omega phi''`` per dof and ``phi'`` per node. Given ``gdot``, just ``phi'(gdot)``.
         """
-        m, dof, P = self.model, self.model.dof, self._P
+        m, dof = self.model, self.model.dof
         n_states = omega.shape[0] if gdot is None else gdot.shape[0]
         per = n_states // m.variants
         K = None if self._K is None else self.per_state(self._K, n_states)
@@ -182,7 +189,7 @@ class GrowthSystem:
                 force[:, s] = law.force(gdot[:, s].ravel()).reshape(n_states, -1)
             return force
         if K is not None:                           # phi = K/2 gdot^2: phi' is linear
-            Kd = (omega * K) @ P
+            Kd = self.to_dofs(omega * K)
             x = B / Kd
             return x, Kd, K * x[:, dof]
         stiff = np.empty_like(omega)
@@ -192,7 +199,7 @@ class GrowthSystem:
             for law, s in laws:
                 force[:, s] = law.force(x[:, dof[s]].ravel()).reshape(n_states, -1)
                 stiff[:, s] = law.stiffness(x[:, dof[s]].ravel()).reshape(n_states, -1)
-            return (omega * force) @ P, (omega * stiff) @ P, force
+            return self.to_dofs(omega * force), self.to_dofs(omega * stiff), force
 
         x = np.zeros_like(B)
         for _ in range(60):
@@ -233,7 +240,7 @@ class GrowthSystem:
         omega = m.grid.w * fl.dvdR
         F = fl.force - self.per_state(self.M_h, len(g))
         T, dT, _ = self._gradient(g, jac)
-        udot, Kd, phi1 = self._invert(omega, (omega * F - T) @ self._P)
+        udot, Kd, phi1 = self._invert(omega, self.to_dofs(omega * F - T))
         if not np.all(np.isfinite(udot)):
             t = float(np.asarray(times)[0])
             raise SolverError(f"the growth rate is not finite at t = {t:g} (a law gave NaN/inf, or the driving "
@@ -242,16 +249,16 @@ class GrowthSystem:
         ny = h.shape[1]
         F_y = fl.F_y[:, :ny]
         # d udot / d y at fixed u (the dissipation tangent Kd is that of phi')
-        udot_y = np.einsum("bkn,nd->bdk", omega[:, None, :] * F_y, self._P) / Kd[:, :, None]
+        udot_y = np.swapaxes(self.to_dofs(omega[:, None, :] * F_y), 1, 2) / Kd[:, :, None]
         out = Rates(gdot=udot[:, m.dof], udot=udot, sdot=None, lamdot=None, book=None, energy=None, fields=fl,
-                    h=h, h_scale=scale, h_y=h_y, h_u=h_g @ self._P, h_t=h_t, udot_y=udot_y)
+                    h=h, h_scale=scale, h_y=h_y, h_u=self.to_dofs(h_g), h_t=h_t, udot_y=udot_y)
         if jac:
             dydg = -np.einsum("bij,bjn->bin", _inverse(h_y), h_g)
             dFdg = fl.F_g + np.einsum("bkn,bkj->bnj", F_y, dydg)
             A = omega[:, :, None] * dFdg - dT
             diag = np.arange(g.shape[1])
             A[:, diag, diag] += 3.0 * omega / g * (F - phi1)
-            out.jac = (self._P.T @ A @ self._P) / Kd[:, :, None]
+            out.jac = (A if self._nodal else self._P.T @ A @ self._P) / Kd[:, :, None]
         if complete:
             self.complete(out, loads, phi1)
         return out

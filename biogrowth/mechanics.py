@@ -397,20 +397,29 @@ class Model:
         explicit time rate ``h_t`` ``(B, ny)`` and the natural scales ``(B, ny)``.
         """
         B = len(loads.p_i)
-        pscale = np.abs(loads.p_i) + fl.P_scale
-        h1 = fl.P - loads.p_i
-        if loads.mode == "stretch":                # h = P(s, lam(t), g) - p_i(t)
-            return (h1[:, None], fl.P_y[:, None, :1], fl.P_g[:, None, :],
-                    (fl.P_y[:, 1] * loads.rate - loads.dp_i)[:, None], pscale[:, None])
+        ny = 1 if loads.mode == "stretch" else 2
+        h, h_y, h_g = np.empty((B, ny)), np.empty((B, ny, ny)), np.empty((B, ny, fl.P_g.shape[-1]))
+        h_t, scale = np.empty((B, ny)), np.empty((B, ny))
+        h[:, 0] = fl.P - loads.p_i                 # radial: the computed pressure balances p_i(t)
+        h_g[:, 0] = fl.P_g
+        scale[:, 0] = np.abs(loads.p_i) + fl.P_scale
+        if ny == 1:                                # h = P(s, lam(t), g) - p_i(t)
+            h_y[:, 0, 0] = fl.P_y[:, 0]
+            h_t[:, 0] = fl.P_y[:, 1] * loads.rate - loads.dp_i
+            return h, h_y, h_g, h_t, scale
+        h_y[:, 0] = fl.P_y
+        h_t[:, 0] = -loads.dp_i
+        h_g[:, 1] = fl.N_g
+        h_y[:, 1] = fl.N_y
         if loads.mode == "force":
-            h2, J2, h2t = fl.N - loads.value, fl.N_y, -loads.rate
+            h[:, 1] = fl.N - loads.value
+            h_t[:, 1] = -loads.rate
         else:                                      # closed ends: N = F + pi r_i^2 p_i
-            h2 = fl.N - np.pi * fl.s * loads.p_i - loads.value
-            J2 = fl.N_y - np.stack([np.pi * loads.p_i, np.zeros(B)], -1)
-            h2t = -np.pi * fl.s * loads.dp_i - loads.rate
-        nscale = np.abs(loads.value) + np.abs(fl.N) + np.pi * fl.s * np.abs(loads.p_i) + 1e-300
-        return (np.stack([h1, h2], -1), np.stack([fl.P_y, J2], -2), np.stack([fl.P_g, fl.N_g], -2),
-                np.stack([-loads.dp_i, h2t], -1), np.stack([pscale, nscale], -1))
+            h[:, 1] = fl.N - np.pi * fl.s * loads.p_i - loads.value
+            h_y[:, 1, 0] -= np.pi * loads.p_i
+            h_t[:, 1] = -np.pi * fl.s * loads.dp_i - loads.rate
+        scale[:, 1] = np.abs(loads.value) + np.abs(fl.N) + np.pi * fl.s * np.abs(loads.p_i) + 1e-300
+        return h, h_y, h_g, h_t, scale
 
     def solve_many(self, g, loads: Loads, growth, guess, tol=None, time=None, fallback=True) -> Fields:
         """Equilibria of a batch of states ``g`` ``(B, N)`` under ``loads`` from ``guess = (s, lam)`` (numbers, or one per state).
