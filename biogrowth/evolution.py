@@ -179,19 +179,18 @@ class GrowthSystem:
         n_states = omega.shape[0] if gdot is None else gdot.shape[0]
         per = n_states // m.variants
         K = None if self._K is None else self.per_state(self._K, n_states)
-        laws = [(expand(law, per * (s.stop - s.start)), s) for law, (_, s, _) in zip(m.dissipation, self._layers)]
-
-        if gdot is not None:
-            if K is not None:
+        if K is not None:                           # phi = K/2 gdot^2: phi' is linear
+            if gdot is not None:
                 return K * gdot
+            Kd = self.to_dofs(omega * K)
+            x = B / Kd
+            return x, Kd, K * x[:, dof]
+        laws = [(expand(law, per * (s.stop - s.start)), s) for law, (_, s, _) in zip(m.dissipation, self._layers)]
+        if gdot is not None:
             force = np.empty_like(gdot)
             for law, s in laws:
                 force[:, s] = law.force(gdot[:, s].ravel()).reshape(n_states, -1)
             return force
-        if K is not None:                           # phi = K/2 gdot^2: phi' is linear
-            Kd = self.to_dofs(omega * K)
-            x = B / Kd
-            return x, Kd, K * x[:, dof]
         stiff = np.empty_like(omega)
 
         def assemble(x):

@@ -163,6 +163,12 @@ class Fields:
         return _take(self, k)
 
 
+def layer_shape(layer) -> dict:
+    """What the layers of batched variants must share (beyond their laws' structure), by scene key."""
+    return {"name": layer.name, "inner_radius": layer.inner_radius, "outer_radius": layer.outer_radius,
+            "eigenstrain.omega1": layer.omega1.to_scene(), "eigenstrain.omega2": layer.omega2.to_scene()}
+
+
 def _same_shape(arteries):
     """Variants batch together when they differ only in the laws' batch parameters."""
     first = arteries[0]
@@ -171,10 +177,9 @@ def _same_shape(arteries):
             raise InvalidInputError(f"variant {k} has {len(other)} layer(s), variant 0 {len(first)}; the variants of "
                                     "a batch share their geometry (run such variants separately)")
         for i, (a, b) in enumerate(zip(first, other)):
-            for what, x, y in (("name", a.name, b.name), ("inner_radius", a.inner_radius, b.inner_radius),
-                               ("outer_radius", a.outer_radius, b.outer_radius),
-                               ("eigenstrain.omega1", a.omega1.to_scene(), b.omega1.to_scene()),
-                               ("eigenstrain.omega2", a.omega2.to_scene(), b.omega2.to_scene())):
+            theirs = layer_shape(b)
+            for what, x in layer_shape(a).items():
+                y = theirs[what]
                 if x != y:
                     raise InvalidInputError(
                         f"variant {k} differs from variant 0 in layers.{i}.{what} ({y!r} against {x!r}); the variants "

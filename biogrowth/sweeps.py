@@ -57,6 +57,7 @@ import numpy as np
 
 from .errors import BiogrowthError, InvalidInputError, one_line, short_repr
 from .files import atomic_text
+from .mechanics import layer_shape
 from .simulation import Simulation
 
 #: the file names written into ``out``
@@ -384,8 +385,7 @@ def batch_key(sc):
     run = sc.run
     if run.method != "collocation" or isinstance(run.nodes_per_layer, str):
         return None
-    layers = tuple((layer.name, layer.inner_radius, layer.outer_radius, repr(layer.omega1.to_scene()),
-                    repr(layer.omega2.to_scene()), layer.elastic.structure(), layer.growth_energy.structure(),
+    layers = tuple((repr(layer_shape(layer)), layer.elastic.structure(), layer.growth_energy.structure(),
                     layer.dissipation.structure()) for layer in sc.artery)
     settings = sc.settings()
     return (layers, sc.protocol.mode, sc.protocol.force_control_from, run.steady_state,
@@ -501,7 +501,7 @@ def _limit_blas_threads():
     """In a worker: one thread for every OpenBLAS already loaded (a forked worker inherits the parent's
     libraries, which read OPENBLAS_NUM_THREADS only when they were loaded). Linux only (it reads
     /proc/self/maps); elsewhere the workers are spawned and read :data:`WORKER_ENV`."""
-    if any(k in os.environ and os.environ[k] != "1" for k in WORKER_ENV if k.startswith("OPENBLAS")):
+    if os.environ.get("OPENBLAS_NUM_THREADS", "1") != "1":
         return                                      # the user asked for threads
     try:
         with open("/proc/self/maps", encoding="utf-8") as f:

@@ -44,11 +44,10 @@ def stack(laws):
             f"laws of different structure cannot be batched: variant {other} has {laws[other]!r}, variant 0 "
             f"{first!r}; variants may differ only in the batch parameters of a law ({free}), and not in a "
             f"switch such as k1 > 0 (fibres) or kappa_hat > 0 (gradient term)")
+    out = copy.copy(first)
     if hasattr(first, "terms"):                     # a sum: stack term by term
-        out = copy.copy(first)
         out.terms = tuple(stack(t) for t in zip(*(law.terms for law in laws)))
     else:
-        out = copy.copy(first)
         for name in first.batch_parameters:
             setattr(out, name, np.array([getattr(law, name) for law in laws], dtype=float))
     out.variants = len(laws)

@@ -51,12 +51,15 @@ class QuadraticDissipation(DissipationPotential):
     """``phi = K/2 gdot^2`` with ``K > 0`` (kPa per unit time; paper eq. Anisotropic-Dissipation)."""
 
     law = "quadratic"
-    batch_parameters = ("K", "quadratic_modulus")
+    batch_parameters = ("K",)
 
     def __init__(self, K: float):
         self.K = check_number(K, "K", gt=0, unit="kPa per unit time",
                               hint="K = 0 would make growth instantaneous; take a small positive K")
-        self.quadratic_modulus = self.K
+
+    @property
+    def quadratic_modulus(self):
+        return self.K
 
     def potential(self, rate):
         return 0.5 * self.K * np.square(rate)
