@@ -72,15 +72,18 @@ def test_each_variant_matches_its_own_run(case):
                                    if case == "kappa_g step" else {}))
     sim, histories, steady = run_batch(scs, rtol=rtol)
     outputs = scs[0].run.output_times
+    steps_alone = []
     for sc, h, st in zip(scs, histories, steady):
         alone, alone_steady = run_alone(sc, rtol=rtol)
+        steps_alone.append(alone.meta["steps"])
         for t in outputs:
             for name in ("g", "r", "sigma_tt"):
                 a, b = h.at(t, name), alone.at(t, name)
                 assert np.max(np.abs(a - b) / np.maximum(np.abs(b), 1.0)) < 5 * rtol, (sc.name, t, name)
         np.testing.assert_allclose(st["g"], alone_steady["g"], rtol=1e-11)
         np.testing.assert_allclose(st["r"], alone_steady["r"], rtol=1e-11)
-    assert sim.steps < 2 * max(len(np.unique(h["step"])) for h in histories) + 10
+    # the common steps are about those of the most demanding variant (measured: at most 1-2 more)
+    assert min(steps_alone) <= sim.steps <= 1.25 * max(steps_alone), (sim.steps, steps_alone)
 
 
 def test_variants_of_different_shape_are_refused():
