@@ -64,24 +64,51 @@ def radau_iia(s: int):
 
 @lru_cache(maxsize=None)
 def eigen(s: int):
-    """``A = T diag(mu) T^-1`` for the ``s``-stage Radau IIA matrix (distinct eigenvalues; one real
-    for odd ``s``, the rest complex-conjugate pairs). ``T`` is well enough conditioned (3 at s = 2,
-    330 at s = 6, 1.5e4 at s = 9) for the Newton matrix, which need only be approximate."""
+    """``A = T diag(mu) T^-1`` for the ``s``-stage Radau IIA matrix, one eigenvalue per conjugate pair.
+
+    The eigenvalues are distinct: one real for odd ``s``, the rest complex-conjugate pairs with
+    conjugate eigenvectors. For a real right-hand side the member of a pair with ``Im mu < 0``
+    gives the conjugate of its partner's part, so only ``mu`` with ``Im mu >= 0`` are returned,
+    with the columns of ``T`` of a pair doubled: ``T diag(mu) T^-1 x = Re(T_r diag(mu_r) Tinv_r x)``.
+    ``T`` is well enough conditioned (3 at s = 2, 330 at s = 6, 4e3 at s = 8, 5.5e4 at s = 10)
+    for the Newton matrix, which need only be approximate."""
     mu, T = np.linalg.eig(radau_iia(s)[1])
     Tinv = np.linalg.inv(T)
+    keep = mu.imag >= 0
+    T = T[:, keep] * np.where(mu[keep].imag > 0, 2.0, 1.0)
+    mu, Tinv = mu[keep], Tinv[keep]
     for a in (mu, T, Tinv):
         a.setflags(write=False)
     return mu, T, Tinv
 
 
-def default_stages(rtol: float) -> int:
-    """Stages for a tolerance: order ``2s - 1`` grows with the digits asked for.
+def stage_inverses(J, h, s):
+    """``(I - h mu_k J)^-1`` for the eigenvalues ``mu_k`` of :func:`eigen`, per variant: ``(V, k, n, n)``."""
+    mu = eigen(s)[0]
+    return np.linalg.inv(np.eye(J.shape[-1]) - h * mu[None, :, None, None] * J[:, None, :, :])
 
-    4, 6, 7 and 9 stages at rtol 1e-4, 1e-6, 1e-8 and 1e-10: on the paper scene
-    (media-hgo-kg0.001, 12 nodes) within 10 % of the fastest of 4-8 stages at each of these
-    tolerances, where 4 stages at 1e-8 cost 60 % more.
+
+def stage_solve(inverses, rhs):
+    """``(I - h A (x) J)^-1 rhs`` for ``rhs`` ``(V, s, n)`` from the :func:`stage_inverses`."""
+    _, T, Tinv = eigen(rhs.shape[1])
+    w = np.einsum("ks,vsn->vkn", Tinv, rhs)
+    w = np.einsum("vkij,vkj->vki", inverses, w)
+    return np.einsum("sk,vkn->vsn", T, w).real
+
+
+def default_stages(rtol: float) -> int:
+    """Stages for a tolerance: 8 down to rtol 1e-8, then one per digit, up to 10 (order ``2s - 1``).
+
+    An evaluation serves all stages at once, and at the node counts of the paper scenes it costs
+    about the same for 4 or 10 stages (the per-call work, not the per-node work, dominates), so
+    more stages buy longer steps almost for free. Measured (one core, medians of 7, the
+    benchmark's 8-24 nodes): 8 stages against the old 4/6/7 at rtol 1e-4/1e-6/1e-8 took 0.77-0.82x
+    the time on media-hgo-kg0.001, 0.85-0.94x on fig6-two-layers and fig7-gradient (24 nodes), and
+    the batch of 100 variants at rtol 1e-6 was unchanged (1.06 against 1.10 s); 10 stages at
+    1e-10 0.92x of 9. The fastest of 4-11 stages was within 5 % of this choice in all but one
+    case (fig7-gradient at 12 nodes and 1e-6: 6 stages 12 % faster).
     """
-    return int(np.clip(np.floor(0.75 * -np.log10(rtol) + 1.5), 4, 9))
+    return int(np.clip(np.floor(-np.log10(rtol)), 8, 10))
 
 
 @dataclass
@@ -164,13 +191,6 @@ class Collocation:
                        -np.einsum("vij,vj->vi", h_inv, r.h_t[idx]))
 
     # ------------------------------------------------------------------ one step
-    def _stage_solve(self, rhs):
-        """``(I - h A (x) J)^-1 rhs`` for ``rhs`` ``(V, s, n)``, through the eigenvalues of ``A``."""
-        mu, T, Tinv = eigen(self.stages)
-        w = np.einsum("ks,vsn->vkn", Tinv, rhs)
-        w = np.einsum("vkij,vkj->vki", self._lu[1], w)
-        return np.einsum("sk,vkn->vsn", T, w).real
-
     def _predict(self, h):
         """The linearly implicit predictor: one Newton step from the step start held constant,
         ``(I - h A (x) J) Z = h (A 1) (x) udot0 = h c (x) udot0``, and ``Y`` on the constraint's tangent.
@@ -179,7 +199,7 @@ class Collocation:
         stays good when the step grows (the steps here grow by 1.5-4x while the transient decays).
         """
         udot, dydu, dydt = self._start
-        Z = self._stage_solve(h * self.c[None, :, None] * udot[:, None, :])
+        Z = stage_solve(self._lu[1], h * self.c[None, :, None] * udot[:, None, :])
         Y = self.y[:, None, :] + np.einsum("vsn,vyn->vsy", Z, dydu) + (self.c * h)[None, :, None] * dydt[:, None, :]
         return Z, Y
 
@@ -192,8 +212,7 @@ class Collocation:
         V, s, n = self.variants, self.stages, self.u.shape[1]
         times = self.t + self.c * h
         if self._lu is None or self._lu[0] != h:         # the inverses of I - h mu_k J, per variant
-            mu = eigen(s)[0]
-            self._lu = (h, np.linalg.inv(np.eye(n) - h * mu[None, :, None, None] * self.J[:, None, :, :]))
+            self._lu = (h, stage_inverses(self.J, h, s))
         Z, Y = self._predict(h)
         scale = self.atol + self.rtol * np.abs(self.u)[:, None, :]
         eta, norm_prev, theta = None, None, None
@@ -219,7 +238,7 @@ class Collocation:
             if not np.all(np.isfinite(rhs)):
                 return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
                               "and their parameters, k2 especially")
-            dZ = self._stage_solve(rhs)
+            dZ = stage_solve(self._lu[1], rhs)
             dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ.reshape(V * s, n))))
             if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
                 break

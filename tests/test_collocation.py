@@ -4,14 +4,14 @@ import numpy as np
 import pytest
 
 import biogrowth as bg
-from biogrowth.collocation import Collocation, radau_iia
+from biogrowth.collocation import Collocation, default_stages, radau_iia, stage_inverses, stage_solve
 from biogrowth.history import lagrange
 from biogrowth.scene import load_scene
 
 T0, T1 = 10.5, 12.5          # past the fast initial layer of the transient (onset at 10): the smooth regime
 
 
-@pytest.mark.parametrize("s", range(1, 10))
+@pytest.mark.parametrize("s", range(1, 11))
 def test_radau_iia_coefficients_meet_the_order_conditions(s):
     """Stage order s (A integrates degree s-1 exactly), quadrature order 2s-1 (b = last row of A),
     c_s = 1, and the Legendre transform inverts the interpolation."""
@@ -22,7 +22,7 @@ def test_radau_iia_coefficients_meet_the_order_conditions(s):
     b = A[-1]
     for k in range(2 * s - 1):
         assert abs(b @ c ** k - 1 / (k + 1)) < 1e-13, k
-    assert abs(b @ c ** (2 * s - 1) - 1 / (2 * s)) > 1e-11          # and no more than 2s - 1 (>= 9e-11 at s = 9)
+    assert abs(b @ c ** (2 * s - 1) - 1 / (2 * s)) > 1e-12          # and no more than 2s - 1 (>= 5.9e-12 at s = 10)
     nodes = np.concatenate([[0.0], c])
     x = np.linspace(0, 1, 7)
     values = np.cos(3 * nodes)
@@ -58,6 +58,28 @@ def reference(onset):
     col, _ = integrate(onset, T1, rtol=1e-11, stages=7)
     return col.u[0]
 
+
+
+@pytest.mark.parametrize("s", range(1, 11))
+def test_stage_systems_through_half_the_eigenvalues_match_the_dense_solve(s):
+    """``(I - h A (x) J)^-1 rhs`` from one inverse per conjugate pair of eigenvalues of A equals the
+    dense solve of the ``s n`` system, to rounding amplified by the conditioning of the eigenvectors."""
+    rng = np.random.default_rng(s)
+    V, n, h = 3, 6, 0.4
+    J = rng.normal(size=(V, n, n)) - 2.0 * np.eye(n)
+    rhs = rng.normal(size=(V, s, n))
+    inverses = stage_inverses(J, h, s)
+    assert inverses.shape == (V, (s + 1) // 2, n, n)
+    x = stage_solve(inverses, rhs)
+    A = radau_iia(s)[1]
+    cond = np.linalg.cond(np.linalg.eig(A)[1])
+    for v in range(V):
+        dense = np.linalg.solve(np.eye(s * n) - h * np.kron(A, J[v]), rhs[v].ravel())
+        assert np.max(np.abs(x[v].ravel() - dense)) <= 10 * cond * np.finfo(float).eps * np.max(np.abs(dense))
+
+
+def test_default_stages_grow_with_the_digits_asked_for():
+    assert [default_stages(r) for r in (1e-2, 1e-4, 1e-8, 1e-9, 1e-10, 1e-13)] == [8, 8, 8, 9, 10, 10]
 
 @pytest.mark.parametrize("s", [2, 3])
 def test_fixed_steps_converge_at_order_2s_minus_1(onset, reference, s):
@@ -128,8 +150,8 @@ def test_events_a_rounding_error_apart_are_carried_over_not_integrated(extra):
     sim, _ = paper_simulation(output_times=extra)
     h = sim.run(13.0)
     assert h.t[-1] == 13.0 and np.all(np.isfinite(h["g"]))
-    ref, _ = paper_simulation()
-    np.testing.assert_allclose(h["g"][-1], ref.run(13.0)["g"][-1], rtol=1e-8)
+    ref, _ = paper_simulation(output_times=extra[:-1])   # the same events without the sliver
+    np.testing.assert_allclose(h["g"][-1], ref.run(13.0)["g"][-1], rtol=1e-12)
 
 
 def test_a_limit_point_after_onset_is_an_equilibrium_error_not_a_crawl():

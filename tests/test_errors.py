@@ -375,7 +375,7 @@ def test_an_interrupted_run_keeps_its_history():
 
     def stop(sim):
         calls.append(sim.t)
-        if len(calls) == 4:
+        if len(calls) == 2:                       # during growth (the run takes 3 steps)
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt) as info:

@@ -271,7 +271,7 @@ def test_transient_tends_to_the_steady_state():
 # ---------------------------------------------------------------------------------- convergence
 def test_temporal_error_follows_the_requested_tolerance():
     artery = Artery([media()])
-    t_end = T_ON + 0.02
+    t_end = T_ON + 0.5         # several steps: over 0.02 one step of 8 stages meets both 1e-4 and 1e-6
 
     def g_inner(rtol):
         return simulate(artery, paper_protocol(), t_end, nodes=5, rtol=rtol)[1]["g"][-1][0]
