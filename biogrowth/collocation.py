@@ -101,12 +101,12 @@ def default_stages(rtol: float) -> int:
 
     An evaluation serves all stages at once, and at the node counts of the paper scenes it costs
     about the same for 4 or 10 stages (the per-call work, not the per-node work, dominates), so
-    more stages buy longer steps almost for free. Measured (one core, medians of 7, the
-    benchmark's 8-24 nodes): 8 stages against the old 4/6/7 at rtol 1e-4/1e-6/1e-8 took 0.77-0.82x
-    the time on media-hgo-kg0.001, 0.85-0.94x on fig6-two-layers and fig7-gradient (24 nodes), and
-    the batch of 100 variants at rtol 1e-6 was unchanged (1.06 against 1.10 s); 10 stages at
-    1e-10 0.92x of 9. The fastest of 4-11 stages was within 5 % of this choice in all but one
-    case (fig7-gradient at 12 nodes and 1e-6: 6 stages 12 % faster).
+    more stages buy longer steps almost for free. Measured against the old choice (4, 6, 7 stages
+    at rtol 1e-4, 1e-6, 1e-8; one core, medians of 7): 0.77-0.82x, 0.87x, 0.92x of the time on
+    media-hgo-kg0.001 (8 and 12 nodes), 0.89x, 0.85x, 0.94x on fig6-two-layers (12 nodes), 0.80x,
+    0.84x, 0.95x on fig7-gradient (24 nodes), but 1.13x there at 12 nodes and 1e-6; a batch of
+    100 variants at 1e-6 1.04x (1.06 -> 1.10 s). At 1e-10, 10 stages took 0.92x of 9. The
+    fastest of the 4-11 stages tried was within 10 % of this choice in every case but that one.
     """
     return int(np.clip(np.floor(-np.log10(rtol)), 8, 10))
 
