@@ -208,9 +208,10 @@ class Collocation:
                       "loads for a pressure beyond the limit point, or the growth parameters")
 
     def _newton(self, h):
-        """Stages ``(Z, Y)``, their rates and the iteration count for a step ``h``, or ``(None, reason)``."""
+        """Stages ``(Z, Y)``, their rates and loads and the iteration count for a step ``h``, or ``(None, reason)``."""
         V, s, n = self.variants, self.stages, self.u.shape[1]
         times = self.t + self.c * h
+        loads = self.system.loads(times)
         if self._lu is None or self._lu[0] != h:         # the inverses of I - h mu_k J, per variant
             self._lu = (h, stage_inverses(self.J, h, s))
         Z, Y = self._predict(h)
@@ -221,14 +222,14 @@ class Collocation:
             try:
                 with np.errstate(all="ignore"):
                     r = self.system.evaluate((self.u[:, None, :] + Z).reshape(V * s, n), Y.reshape(V * s, -1),
-                                             times, complete=False)
+                                             times, loads=loads, complete=False)
             except (FloatingPointError, BiogrowthError) as err:
                 return None, one_line(err) or type(err).__name__
             self.newton_iterations += 1
             balanced = np.all(np.abs(r.h) <= self.eq_tol * r.h_scale)
             if eta is not None and eta <= self.newton_tol and balanced:
                 self._rate = theta if it > 1 else rate
-                return (Z, Y, r, it), None
+                return (Z, Y, r, loads, it), None
             if it == self.MAX_NEWTON:
                 break
             h_inv = _inverse(r.h_y)
@@ -308,7 +309,7 @@ class Collocation:
                     self.h = 0.25 * h
                 retry = True
                 continue
-            Z, Y, r, iterations = out
+            Z, Y, r, loads, iterations = out
             U = self.u[:, None, :] + Z
             err = 0.0 if self.fixed_step is not None else self.error(U)
             factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / (self.stages + 1))))
@@ -319,7 +320,6 @@ class Collocation:
                 retry = True
                 continue
             break
-        loads = self.system.loads(self.t + self.c * h)
         self.system.complete(r, loads)
         q = self.q[:, None, :] + h * np.einsum("ij,vjb->vib", self.A, r.book.reshape(self.variants, self.stages, -1))
         step = Step(times=self.t + self.c * h, U=U, Y=Y, q=q, rates=r, loads=loads)

@@ -64,6 +64,7 @@ class CylindricalInvariants:
         self.shear_coefficients = B
         # only the invariants a law uses (rows ``used``) and the monomials they need are evaluated
         self.used = np.arange(9) if used is None else np.array(sorted(used), dtype=int)
+        self.used_pairs = np.ix_(self.used, self.used)      # W_ij of the used rows: W_ij[used_pairs]
         self._cols = np.flatnonzero(np.any(A[self.used] != 0, axis=0))
         Au = A[np.ix_(self.used, self._cols)]
         Mu = MONOMIALS[self._cols]

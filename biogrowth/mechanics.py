@@ -281,7 +281,7 @@ class Model:
                     dg_sig = principal_stress(gl.dgdI(gs, I)[used], G)   # d sigma_bar / dg at fixed e
                     tau_g[:, :, s] = back(dg_sig[1:] - dg_sig[0])          # d tau / dg
                     psi_ge[:, :, s] = back(dg_sig[1:] - dg_sig[0])         # reduced d(dpsi/dg)/de
-                S = stress_hessian(Wu, Wij[np.ix_(used, used)], G, H)
+                S = stress_hessian(Wu, Wij[kin.used_pairs], G, H)
                 # reduced Hessian (e_r = -e_t - e_z): d tau_a / d e_b = S_ab - S_ar - S_rb + S_rr
                 dtau[:, :, :, s] = back(S[1:, 1:] - S[1:, :1] - S[:1, 1:] + S[:1, :1])
                 psi_gg[:, s] = back(gl.dgdg(gs, I))

@@ -179,7 +179,8 @@ class Simulation:
         scalars = {"t": t_all, "p_i": loads.p_i, "r_i": r[:, 0], "r_o": r[:, -1], "lam": fl.lam, "N": fl.N,
                    "thickness": r[:, -1] - r[:, 0], "energy": np.asarray(energy, dtype=float)}
         scalars.update(zip(BOOK_NAMES, np.asarray(book, dtype=float).T))
-        scalars = {k: np.broadcast_to(v, t_all.shape).tolist() for k, v in scalars.items()}
+        scalars = {k: (v if np.shape(v) == t_all.shape else np.broadcast_to(v, t_all.shape)).tolist()
+                   for k, v in scalars.items()}
         layers = {layer.name: (r[:, sl.stop - 1] - r[:, sl.start]).tolist()
                   for layer, sl in zip(self.artery, m.grid.slices)}
         out = []
