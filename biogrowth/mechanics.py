@@ -34,8 +34,7 @@ import numpy as np
 from .artery import Artery
 from .constitutive import expand, stack
 from .errors import InvalidInputError, NoEquilibriumError, SolverError
-from .kinematics import (CylindricalInvariants, dI_dg_fixed_F, log_stretches, principal_stress,
-                         stress_hessian)
+from .kinematics import CylindricalInvariants, log_stretches, principal_stress, stress_hessian
 from .protocol import Load
 from .radial import RadialGrid
 
@@ -272,8 +271,9 @@ class Model:
                 Wi = Wi + gl.dI(gs, I)
             Wi_all[:, :, s] = back(Wi)
             Wu = Wi[used]
-            sig[:, :, s] = back(principal_stress(Wu, G))
-            M_el[:, s] = back(-np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs)))
+            sig_s = principal_stress(Wu, G)
+            sig[:, :, s] = back(sig_s)
+            M_el[:, s] = back(sig_s.sum(axis=0) / gs)        # -sum_i W_i dI_i/dg|_F = tr(sigma_bar)/g
             psi_g[:, s] = back(gl.dg(gs, I))
             if second:
                 if gl.depends_on_invariants:
@@ -324,8 +324,8 @@ class Model:
         dvdR = R * g ** 3 * self.E
         V = dvdR @ QT
         r2 = s[:, None] + 2.0 * V / lc
-        ok = (r2.min(axis=1) > 0) & np.isfinite(r2.sum(axis=1))
-        if not ok.all():
+        if not (r2.min() > 0 and np.isfinite(r2.sum())):   # NaN fails the first test, inf the second
+            ok = (r2.min(axis=1) > 0) & np.isfinite(r2.sum(axis=1))
             if not ok.any():
                 raise FloatingPointError("non-positive r^2")
             r2 = np.where(ok[:, None], r2, np.nan)   # those states' fields are NaN: the callers judge each state

@@ -30,9 +30,10 @@ def test_default_method_is_stable_on_the_stiff_gradient_scene_where_explicit_one
 
 
 def test_an_unstable_integration_is_reported_not_returned():
-    """DOP853 at a loose tolerance on the stiff growth ODE drives g out of (0, inf): the run stops
-    with a BiogrowthError that keeps the (finite) history, instead of returning numbers."""
-    sim = simulation("media-hgo-kg0.001", "DOP853", 1e-4, 12)
+    """DOP853 at a loose tolerance on the stiff growth ODE drives g out of its range: the run stops
+    with a BiogrowthError that keeps the (finite) history, instead of returning numbers. (rtol 1e-3;
+    1e-4 is the edge: there it may run through, to g(R_i, 20) within 2e-5 of the reference.)"""
+    sim = simulation("media-hgo-kg0.001", "DOP853", 1e-3, 12)
     with pytest.raises(bg.BiogrowthError) as info:
         sim.run(20.0)
     kept = getattr(info.value, "history", None) or sim.history
