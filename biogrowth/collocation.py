@@ -20,9 +20,9 @@ right-hand side. Eliminating the constraint to first order at every stage gives:
 
 with ``Z_i = U_i - u0`` and ``J`` the Jacobian of ``f`` along the constraint (exact, from a
 recent state; Newton only needs it approximately). With ``A = T diag(mu) T^-1`` the stage matrix
-is ``(T (x) I) diag(I - h mu_k J) (T^-1 (x) I)``: ``s`` complex blocks of the size of ``J``
-instead of one real matrix ``s`` times larger (Hairer & Wanner's transformation), factorised
-once per step size. The error of a step is estimated by the
+is ``(T (x) I) diag(I - h mu_k J) (T^-1 (x) I)``: complex blocks of the size of ``J`` instead of
+one real matrix ``s`` times larger (Hairer & Wanner's transformation), one per conjugate pair of
+eigenvalues (and one for the real eigenvalue of odd ``s``), inverted once per step size. The error of a step is estimated by the
 spectral tail of its polynomial: its highest Legendre coefficient on the step, relative to
 ``rtol |u| + atol``. The polynomial itself is the dense output (:meth:`History.at`).
 """
@@ -66,17 +66,21 @@ def radau_iia(s: int):
 def eigen(s: int):
     """``A = T diag(mu) T^-1`` for the ``s``-stage Radau IIA matrix, one eigenvalue per conjugate pair.
 
-    The eigenvalues are distinct: one real for odd ``s``, the rest complex-conjugate pairs with
-    conjugate eigenvectors. For a real right-hand side the member of a pair with ``Im mu < 0``
-    gives the conjugate of its partner's part, so only ``mu`` with ``Im mu >= 0`` are returned,
-    with the columns of ``T`` of a pair doubled: ``T diag(mu) T^-1 x = Re(T_r diag(mu_r) Tinv_r x)``.
+    The eigenvalues are distinct: one real for odd ``s``, the rest complex-conjugate pairs. For a
+    real right-hand side the projector ``T[:, k] Tinv[k]`` of the pair member with ``Im mu < 0`` is
+    the conjugate of its partner's, so only ``mu`` with ``Im mu >= 0`` are returned, with the
+    columns of ``T`` of a pair doubled: ``T diag(mu) T^-1 x = Re(T_r diag(mu_r) Tinv_r x)``.
     ``T`` is well enough conditioned (3 at s = 2, 330 at s = 6, 4e3 at s = 8, 5.5e4 at s = 10)
     for the Newton matrix, which need only be approximate."""
     mu, T = np.linalg.eig(radau_iia(s)[1])
     Tinv = np.linalg.inv(T)
-    keep = mu.imag >= 0
-    T = T[:, keep] * np.where(mu[keep].imag > 0, 2.0, 1.0)
-    mu, Tinv = mu[keep], Tinv[keep]
+    real = np.abs(mu.imag) <= 1e-12 * np.abs(mu)
+    keep = real | (mu.imag > 0)
+    if keep.sum() != (s + 1) // 2 or real.sum() != s % 2:
+        raise ArithmeticError(f"the {s}-stage Radau matrix should have {s // 2} conjugate pairs of eigenvalues "
+                              f"and {s % 2} real one; got {mu}")
+    T = T[:, keep] * np.where(real[keep], 1.0, 2.0)
+    mu, Tinv = np.where(real, mu.real, mu)[keep], Tinv[keep]
     for a in (mu, T, Tinv):
         a.setflags(write=False)
     return mu, T, Tinv

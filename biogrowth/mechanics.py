@@ -34,7 +34,8 @@ import numpy as np
 from .artery import Artery
 from .constitutive import expand, stack
 from .errors import InvalidInputError, NoEquilibriumError, SolverError
-from .kinematics import CylindricalInvariants, log_stretches, principal_stress, stress_hessian
+from .kinematics import (CylindricalInvariants, dI_dg_fixed_F, log_stretches, principal_stress,
+                         stress_hessian)
 from .protocol import Load
 from .radial import RadialGrid
 
@@ -271,9 +272,9 @@ class Model:
                 Wi = Wi + gl.dI(gs, I)
             Wi_all[:, :, s] = back(Wi)
             Wu = Wi[used]
-            sig_s = principal_stress(Wu, G)
-            sig[:, :, s] = back(sig_s)
-            M_el[:, s] = back(sig_s.sum(axis=0) / gs)        # -sum_i W_i dI_i/dg|_F = tr(sigma_bar)/g
+            sig[:, :, s] = back(principal_stress(Wu, G))
+            # the definition (MODEL.md §6), not its identity tr(sigma_bar)/g, which the tests check
+            M_el[:, s] = back(-np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs)))
             psi_g[:, s] = back(gl.dg(gs, I))
             if second:
                 if gl.depends_on_invariants:
@@ -451,15 +452,15 @@ class Model:
                     break
                 h, J, _, _, scale = self.constraint(fl, loads)
                 failed |= ~done & ~(np.all(np.isfinite(h), axis=1) & np.all(np.isfinite(J), axis=(1, 2)))
-                done |= ~failed & np.all(np.abs(h) <= tol * scale, axis=1)
-                if (done | failed).all():
-                    break
                 if stretch:
                     dx, dl = -h[:, 0] / (J[:, 0, 0] * fl.s), np.zeros(B)
                 else:
                     a, b, c, d = J[:, 0, 0] * fl.s, J[:, 0, 1], J[:, 1, 0] * fl.s, J[:, 1, 1]
                     det = a * d - b * c
                     dx, dl = -(d * h[:, 0] - b * h[:, 1]) / det, -(a * h[:, 1] - c * h[:, 0]) / det
+                done |= ~failed & np.all(np.abs(h) <= tol * scale, axis=1) & self._settled(dx, dl, lam)
+                if (done | failed).all():
+                    break
                 step = np.minimum(1.0, np.minimum(0.5 / np.maximum(np.abs(dx), 1e-300),
                                                   0.2 * lam / np.maximum(np.abs(dl), 1e-300)))
                 moving = ~(done | failed)
@@ -502,11 +503,20 @@ class Model:
 
     #: relative residual to which equilibrium is solved (callers may pass a looser one)
     EQUILIBRIUM_TOL = 1e-13
+    #: largest Newton correction of ``ln s`` (and of ``lam / lam``) at an accepted equilibrium
+    SETTLED = 1e-6
+
+    @classmethod
+    def _settled(cls, dx, dl, lam):
+        """Newton's next correction is small: a residual within tolerance where the pressure-radius
+        curve is flat (next to a limit point, or on an asymptote above the largest reachable
+        pressure) does not pin the radius down, and is not taken for an equilibrium."""
+        return (np.abs(dx) <= cls.SETTLED) & (np.abs(dl) <= cls.SETTLED * lam)
 
     @classmethod
     def equilibrium_tol(cls, rtol: float) -> float:
-        """The residual that suits a time integration to ``rtol``: ``1e-3 rtol`` within [1e-13, 1e-7]."""
-        return min(1e-7, max(cls.EQUILIBRIUM_TOL, 1e-3 * rtol))
+        """The residual that suits a time integration to ``rtol``: ``1e-3 rtol`` within [1e-13, 1e-10]."""
+        return min(1e-10, max(cls.EQUILIBRIUM_TOL, 1e-3 * rtol))
 
     def solve(self, g, load: Load, growth, guess, derivatives="y", time=None, tol=None) -> Fields:
         """Equilibrium ``(s, lam)`` for ``g`` under ``load``, from ``guess = (s, lam)``.
@@ -541,14 +551,14 @@ class Model:
             h, J, scale = self.residual(fl, load)
             if not (math.isfinite(h.sum()) and math.isfinite(J.sum())):
                 return None
-            if abs(h[0]) <= tol * scale[0] and (len(h) == 1 or abs(h[1]) <= tol * scale[1]):
-                return fl
             if len(h) == 1:                       # unknown ln s: dh/dln s = s dh/ds
                 dx, dl = -h[0] / (J[0, 0] * fl.s), 0.0
             else:
                 a, b, c, d = J[0, 0] * fl.s, J[0, 1], J[1, 0] * fl.s, J[1, 1]
                 det = a * d - b * c
                 dx, dl = -(d * h[0] - b * h[1]) / det, -(a * h[1] - c * h[0]) / det
+            if np.all(np.abs(h) <= tol * scale) and self._settled(dx, dl, lam):
+                return fl
             if not (math.isfinite(dx) and math.isfinite(dl)):
                 return None
             step = min(1.0, 0.5 / max(abs(dx), 1e-300), 0.2 * lam / max(abs(dl), 1e-300))

@@ -312,7 +312,14 @@ class Simulation:
             raise SolverError(f"the step limit max_steps = {self.max_steps} was reached at t = {self.t:g} "
                               f"({self.method}); the problem is stiff for this method: use method='collocation' "
                               f"(the default), 'BDF' or 'Radau'", time=self.t, history=self.history)
-        message = solver.step()
+        try:
+            message = solver.step()
+        except BiogrowthError as err:            # an explicit method's trial states may be far from any equilibrium
+            if self.method not in IMPLICIT:
+                err.args = (f"{err.args[0]}; {self.method} is explicit and the growth equation is stiff: its trial "
+                            f"states can leave the physical range (use method='collocation', the default, or "
+                            f"'BDF'/'Radau')",) + err.args[1:]
+            raise
         if solver.status == "failed":
             self._solver = None
             raise SolverError(f"time integration failed at t = {solver.t:g}: {message}; the history up "

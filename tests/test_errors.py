@@ -371,16 +371,22 @@ def test_solver_failure_keeps_the_history_up_to_the_last_good_state():
 
 
 def test_an_interrupted_run_keeps_its_history():
+    """Interrupted after its first growth step, the run keeps the pre-onset and the growth states."""
     calls = []
+    scene = copy.deepcopy(BASE)
+    onset = scene["growth"]["onset_time"]
+    scene["run"].update(end_time=onset + 2.0, output_times=[onset + 2.0])     # several growth steps
 
     def stop(sim):
         calls.append(sim.t)
-        if len(calls) == 2:                       # during growth (the run takes 3 steps)
+        if sim.t > onset:
             raise KeyboardInterrupt
 
     with pytest.raises(KeyboardInterrupt) as info:
-        execute(copy.deepcopy(BASE), progress=stop)
-    assert len(info.value.history) >= 4 and info.value.history.t[-1] == calls[-1]
+        execute(scene, progress=stop)
+    kept = info.value.history
+    assert onset < calls[-1] < onset + 2.0 and kept.t[-1] == calls[-1]
+    assert kept["g"].max() > 1.0 and np.any(kept.t < onset)
 
 
 def test_run_errors_carry_the_time_and_history_through_execute():

@@ -23,6 +23,7 @@ import re
 import numpy as np
 import pytest
 from scipy.integrate import quad
+from scipy.optimize import brentq, minimize_scalar
 
 from biogrowth.artery import Artery, Layer
 from biogrowth.constitutive import HGO, Monoclinic, NeoHookean, QuadraticDissipation, QuadraticGrowthEnergy
@@ -184,6 +185,38 @@ def test_limit_pressure_stops_a_simulation_with_a_clear_error():
     # every state recorded before the error was an equilibrium below the limit
     assert np.all(sim.history["p_i"] < limit)
 
+
+
+def _largest_pressure(m, artery):
+    """The largest pressure of the discrete tube under stretch 1 (its pressure-radius maximum)."""
+    g = np.ones(m.grid.size)
+    P = lambda x: m.fields(g, np.exp(x), 1.0, laws(artery), "none").P
+    x0 = np.log(RI ** 2)
+    res = minimize_scalar(lambda x: -P(x), bracket=(x0, x0 + 1.0), tol=1e-12)
+    return -res.fun, res.x, P
+
+
+@pytest.mark.parametrize("above", [1e-9, 1e-11])
+def test_no_equilibrium_is_claimed_where_the_curve_is_flat_just_above_the_limit(above):
+    """Within the residual tolerance of the largest reachable pressure the pressure-radius curve is
+    too flat for the residual to fix the radius: such a point is not an equilibrium (Newton's
+    correction must be small too). It was returned before, at r_i ~ 300 mm."""
+    artery = neo_hookean_tube()
+    m = Model(artery, 8)
+    largest, x_max, P = _largest_pressure(m, artery)
+    g = np.ones(m.grid.size)
+    with pytest.raises(NoEquilibriumError):
+        m.solve(g, Load(largest * (1 + above), 0.0, "stretch", 1.0, 0.0), laws(artery), (RI ** 2, 1.0), tol=1e-10)
+    # just below it the radius returned is the equilibrium's, though the residual alone would allow far more
+    p = largest * (1 - 1e-9)
+    fl = m.solve(g, Load(p, 0.0, "stretch", 1.0, 0.0), laws(artery), (RI ** 2, 1.0), tol=1e-10)
+    exact = np.exp(brentq(lambda x: P(x) - p, np.log(RI ** 2), x_max, xtol=1e-15))
+    assert abs(fl.s / exact - 1) <= 1e-6
+    # the batched Newton of a simulation's loading ramp says so too
+    prot = Protocol([[0.0, 0.0], [5.0, largest * (1 + above)], [6.0, largest * (1 + above)]], {"stretch": 1.0})
+    sim = Simulation(artery, prot, homeostatic_time=5.0, onset_time=6.0, nodes_per_layer=8, rtol=1e-4)
+    with pytest.raises(NoEquilibriumError):
+        sim.run(6.0)
 
 # ---------------------------------------------------------------------------------- wall force
 @pytest.mark.parametrize("make", ARTERIES.values(), ids=ARTERIES.keys())

@@ -31,11 +31,24 @@ def test_default_method_is_stable_on_the_stiff_gradient_scene_where_explicit_one
 
 def test_an_unstable_integration_is_reported_not_returned():
     """DOP853 at a loose tolerance on the stiff growth ODE drives g out of its range: the run stops
-    with a BiogrowthError that keeps the (finite) history, instead of returning numbers. (rtol 1e-3;
-    1e-4 is the edge: there it may run through, to g(R_i, 20) within 2e-5 of the reference.)"""
+    with a BiogrowthError that keeps the (finite) history, instead of returning numbers, and says
+    that the explicit method is the likely cause. (At rtol 1e-3 the equilibrium of a trial state
+    fails; at 1e-4, the edge, g itself leaves (0, inf).)"""
     sim = simulation("media-hgo-kg0.001", "DOP853", 1e-3, 12)
-    with pytest.raises(bg.BiogrowthError) as info:
+    with pytest.raises(bg.NoEquilibriumError, match="DOP853 is explicit and the growth equation is stiff") as info:
         sim.run(20.0)
     kept = getattr(info.value, "history", None) or sim.history
     assert 10.0 < kept.t[-1] < 20.0
     assert np.all(np.isfinite(kept["g"])) and np.all(kept["g"] > 0)
+
+
+@pytest.mark.parametrize("bad", [0.0, -0.5, np.nan, np.inf])
+def test_a_growth_factor_out_of_range_is_a_solver_error(bad):
+    sim = simulation("media-hgo-kg0.001", "BDF", 1e-6, 8)
+    sim.run(10.0)
+    system = sim._growth_system(12.0)
+    g = np.ones(sim.model.grid.size)
+    g[3] = bad
+    with pytest.raises(bg.SolverError, match=r"the growth factor left \(0, inf\) at t = 10.5") as info:
+        system.check_growth(g, 10.5)
+    assert info.value.time == 10.5
