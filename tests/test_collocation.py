@@ -79,7 +79,9 @@ def test_stage_systems_through_half_the_eigenvalues_match_the_dense_solve(s):
 
 
 def test_default_stages_grow_with_the_digits_asked_for():
-    assert [default_stages(r) for r in (1e-2, 1e-4, 1e-8, 1e-9, 1e-10, 1e-13)] == [8, 8, 8, 9, 10, 10]
+    rtols = (1e-2, 1e-4, 1e-6, 1e-8, 1e-9, 1e-10, 1e-13)
+    assert [default_stages(r) for r in rtols] == [8, 8, 8, 8, 9, 10, 10]          # a single run
+    assert [default_stages(r, 100 * 12) for r in rtols] == [4, 4, 6, 7, 8, 9, 9]  # a batch of variants
 
 @pytest.mark.parametrize("s", [2, 3])
 def test_fixed_steps_converge_at_order_2s_minus_1(onset, reference, s):
