@@ -7,8 +7,8 @@
 
 For each scene a converged reference (Radau, rtol 1e-11, 32 nodes per layer) is computed once
 and cached in ``benchmarks/cache/`` (git-ignored). Every case is timed ``--repeats`` times
-(median of time.perf_counter wall times of ``sim.iterate(20)`` of a constructed Simulation,
-the pre-onset equilibria included) and its errors are measured against the reference:
+(median of time.perf_counter wall times of loading the scene, constructing the Simulation and
+``sim.iterate(20)``, the pre-onset equilibria included) and its errors are measured against the reference:
 
 * ``err_g_end``   relative error of g(R_i, 20)
 * ``err_g_mid``   relative error of g(R_i, 10.5)  (mid-transient, ``h.at(10.5, "g")``)

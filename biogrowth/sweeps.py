@@ -518,6 +518,12 @@ def _limit_blas_threads():
             setter(1)
 
 
+def task_size(n_variants: int, batch_size=None) -> int:
+    """Variants per task: ``batch_size``, or by default up to :data:`BATCH_SIZE` and few enough for at
+    least :data:`MIN_TASKS` tasks (a sweep of fewer than ``2 MIN_TASKS`` variants runs each alone)."""
+    return batch_size or max(1, min(BATCH_SIZE, n_variants // MIN_TASKS))
+
+
 def _executor(executor, workers, n_tasks):
     """``(executor, owned)``; ``owned`` executors are shut down by the sweep."""
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer))
@@ -868,7 +874,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
         bar.update(failed=row["status"] != "ok")
 
     # tasks depend on the variants alone, never on the executor: the same batches, the same numbers
-    size = batch_size or max(1, min(BATCH_SIZE, math.ceil(len(needed) / MIN_TASKS)))
+    size = task_size(len(needed), batch_size)
     queue = [needed[i:i + size] for i in range(0, len(needed), size)]
     pool, owned = _executor(executor, workers, len(queue))
     limit = 1 if isinstance(pool, SerialExecutor) else max(len(queue), 1)
@@ -1118,9 +1124,9 @@ def add_sweep_command(subparsers):
     p.add_argument("--out", default="sweep", help="output folder (default: sweep)")
     p.add_argument("--workers", type=int, default=None, help="processes (default: the CPU count; 1: no pool)")
     p.add_argument("--threads", action="store_true", help="use threads instead of processes")
-    p.add_argument("--batch-size", type=int, default=BATCH_SIZE, metavar="N",
-                   help=f"at most N variants per task, run together as one vectorised batch (default {BATCH_SIZE}; "
-                        "1: each alone)")
+    p.add_argument("--batch-size", type=int, default=None, metavar="N",
+                   help=f"N variants per task, run together as one vectorised batch (default: up to {BATCH_SIZE}, and "
+                        f"at least {MIN_TASKS} tasks; 1: each alone)")
     p.add_argument("--sensitivities", action="store_true",
                    help="add d log(output) / d log(parameter) columns (2 more runs per variant and parameter)")
     p.add_argument("--no-resume", dest="resume", action="store_false",

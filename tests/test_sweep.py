@@ -20,7 +20,7 @@ from biogrowth.constitutive import NeoHookean
 from biogrowth.errors import InvalidInputError
 from biogrowth.sweeps import (JSONL, Progress, SerialExecutor, SweepResult, add_sweep_command, apply_parameters,
                              base_dict, expand_grid, figure4_via_sweep, latin_hypercube, parse_params,
-                             resolve_parameter, sweep)
+                             resolve_parameter, sweep, task_size)
 
 BASE = "media-hgo-kg0.001"
 FAST = {"run.end_time": 11.0, "run.output_times": [5.0, 10.0, 11.0], "run.nodes_per_layer": 6, "run.rtol": 1e-5}
@@ -333,3 +333,12 @@ def test_an_explicit_batch_size_is_the_task_size(serial, tmp_path):
     with pytest.raises(InvalidInputError, match="batch_size must be a whole number >= 1"):
         sweep(BASE, GRID, executor="serial", overrides=FAST, progress=False, out=out, resume=False, batch_size=0)
     assert (out / JSONL).read_text() == before
+
+
+def test_default_tasks_are_at_least_eight_and_at_most_a_hundred_variants():
+    """Under 16 variants each runs alone; then at least 8 tasks of up to 100; a given size is exact."""
+    sizes = {n: task_size(n) for n in (1, 8, 15, 16, 17, 40, 799, 800, 1000, 5000)}
+    assert sizes == {1: 1, 8: 1, 15: 1, 16: 2, 17: 2, 40: 5, 799: 99, 800: 100, 1000: 100, 5000: 100}
+    for n, size in sizes.items():
+        assert size == 1 or -(-n // size) >= 8
+    assert task_size(15, 7) == 7 and task_size(1000, 1) == 1
