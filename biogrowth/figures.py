@@ -153,10 +153,11 @@ FIGURES = {"fig1": fig1, "fig1-literal": fig1_literal, "fig2": fig2, "fig3": fig
 
 
 def make_figures(out, names=None, progress=print, workers=None) -> list[Path]:
-    """Run the scenes behind the figures (each once, on ``workers`` processes; default: all
-    cores) and write ``out/<figure>.png``."""
-    import os
+    """Run the scenes behind the figures (each once, on ``workers`` processes; default: the
+    CPUs this process may use) and write ``out/<figure>.png``."""
     from concurrent.futures import ProcessPoolExecutor
+
+    from .sweeps import usable_cpus
 
     import matplotlib
     matplotlib.use("Agg")
@@ -165,7 +166,7 @@ def make_figures(out, names=None, progress=print, workers=None) -> list[Path]:
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     needed = sorted({s for key in (names or FIGURES) for s in scenes_of(key)})
-    workers = workers or os.cpu_count() or 1
+    workers = workers or usable_cpus()
     progress(f"  running {len(needed)} scenes on {workers} process(es)")
     if workers > 1:
         with ProcessPoolExecutor(max_workers=workers) as pool:

@@ -518,6 +518,15 @@ def _limit_blas_threads():
             setter(1)
 
 
+def usable_cpus() -> int:
+    """The CPUs this process may run on: its affinity mask where the system has one (``taskset``,
+    container cpusets), else ``os.cpu_count()``. The default number of workers."""
+    try:
+        return len(os.sched_getaffinity(0))
+    except AttributeError:                         # macOS, Windows
+        return os.cpu_count() or 1
+
+
 def task_size(n_variants: int, batch_size=None) -> int:
     """Variants per task: ``batch_size``, or by default up to :data:`BATCH_SIZE` and few enough for at
     least :data:`MIN_TASKS` tasks (a sweep of fewer than ``2 MIN_TASKS`` variants runs each alone)."""
@@ -529,7 +538,7 @@ def _executor(executor, workers, n_tasks):
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, (int, np.integer))
                                 or workers < 1):
         raise InvalidInputError(f"workers must be a whole number >= 1; got {short_repr(workers)}")
-    n = max(1, min(int(workers or os.cpu_count() or 1), max(n_tasks, 1)))
+    n = max(1, min(int(workers or usable_cpus()), max(n_tasks, 1)))
     if executor == "serial" or (executor is None and (workers == 1 or n_tasks <= 1)):
         return SerialExecutor(), True
     if executor is None or executor == "process":
@@ -726,7 +735,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
     * ``base_scene`` -- a scene mapping, a file path, a built-in name or a :class:`Scene`;
     * ``grid_or_samples`` -- ``{name: [values]}`` (every combination, the first name slowest), or
       a list ``[{name: value}, ...]`` (e.g. :func:`latin_hypercube`); names as in the module doc;
-    * ``executor`` -- None (a process pool of ``workers``, default ``os.cpu_count()``; in the
+    * ``executor`` -- None (a process pool of ``workers``, default :func:`usable_cpus`; in the
       calling process when ``workers=1`` or a single run), ``"process"``, ``"thread"``,
       ``"serial"``, any ``concurrent.futures.Executor`` or a ``dask.distributed`` ``Client``
       (its ``get_executor()``); executors passed in are not shut down;
@@ -1122,7 +1131,7 @@ def add_sweep_command(subparsers):
     p.add_argument("--lhs", type=int, metavar="N", help="N Latin-hypercube samples of the --param ranges")
     p.add_argument("--seed", type=int, default=0, help="seed of the --lhs samples (default 0)")
     p.add_argument("--out", default="sweep", help="output folder (default: sweep)")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: the CPU count; 1: no pool)")
+    p.add_argument("--workers", type=int, default=None, help="processes (default: the CPUs this process may use; 1: no pool)")
     p.add_argument("--threads", action="store_true", help="use threads instead of processes")
     p.add_argument("--batch-size", type=int, default=None, metavar="N",
                    help=f"N variants per task, run together as one vectorised batch (default: up to {BATCH_SIZE}, and "

@@ -20,7 +20,7 @@ from biogrowth.constitutive import NeoHookean
 from biogrowth.errors import InvalidInputError
 from biogrowth.sweeps import (JSONL, Progress, SerialExecutor, SweepResult, add_sweep_command, apply_parameters,
                              base_dict, expand_grid, figure4_via_sweep, latin_hypercube, parse_params,
-                             resolve_parameter, sweep, task_size)
+                             resolve_parameter, sweep, task_size, usable_cpus)
 
 BASE = "media-hgo-kg0.001"
 FAST = {"run.end_time": 11.0, "run.output_times": [5.0, 10.0, 11.0], "run.nodes_per_layer": 6, "run.rtol": 1e-5}
@@ -342,3 +342,14 @@ def test_default_tasks_are_at_least_eight_and_at_most_a_hundred_variants():
     for n, size in sizes.items():
         assert size == 1 or -(-n // size) >= 8
     assert task_size(15, 7) == 7 and task_size(1000, 1) == 1
+
+
+def test_default_workers_follow_the_affinity_mask(monkeypatch):
+    """Under taskset or a container cpuset the default pool is as large as the CPUs allowed."""
+    import os
+    if not hasattr(os, "sched_getaffinity"):
+        pytest.skip("no affinity masks on this system")
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {3})
+    assert usable_cpus() == 1
+    monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 5})
+    assert usable_cpus() == 3
