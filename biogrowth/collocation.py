@@ -22,9 +22,9 @@ with ``Z_i = U_i - u0`` and ``J`` the Jacobian of ``f`` along the constraint (ex
 recent state; Newton only needs it approximately). With ``A = T diag(mu) T^-1`` the stage matrix
 is ``(T (x) I) diag(I - h mu_k J) (T^-1 (x) I)``: complex blocks of the size of ``J`` instead of
 one real matrix ``s`` times larger (Hairer & Wanner's transformation), one per conjugate pair of
-eigenvalues (and one for the real eigenvalue of odd ``s``), inverted once per step size. The error of a step is estimated by the
-spectral tail of its polynomial: its highest Legendre coefficient on the step, relative to
-``rtol |u| + atol``. The polynomial itself is the dense output (:meth:`History.at`).
+eigenvalues (and one for the real eigenvalue of odd ``s``), inverted once per step size. The
+error of a step is estimated by the spectral tail of its polynomial: its highest Legendre
+coefficient on the step, relative to ``rtol |u| + atol``. The polynomial itself is the dense output (:meth:`History.at`).
 """
 from __future__ import annotations
 

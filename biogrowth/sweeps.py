@@ -1131,7 +1131,8 @@ def add_sweep_command(subparsers):
     p.add_argument("--lhs", type=int, metavar="N", help="N Latin-hypercube samples of the --param ranges")
     p.add_argument("--seed", type=int, default=0, help="seed of the --lhs samples (default 0)")
     p.add_argument("--out", default="sweep", help="output folder (default: sweep)")
-    p.add_argument("--workers", type=int, default=None, help="processes (default: the CPUs this process may use; 1: no pool)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="processes (default: the CPUs this process may use; 1: no pool)")
     p.add_argument("--threads", action="store_true", help="use threads instead of processes")
     p.add_argument("--batch-size", type=int, default=None, metavar="N",
                    help=f"N variants per task, run together as one vectorised batch (default: up to {BATCH_SIZE}, and "
