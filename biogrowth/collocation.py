@@ -24,7 +24,8 @@ is ``(T (x) I) diag(I - h mu_k J) (T^-1 (x) I)``: complex blocks of the size of 
 one real matrix ``s`` times larger (Hairer & Wanner's transformation), one per conjugate pair of
 eigenvalues (and one for the real eigenvalue of odd ``s``), inverted once per step size. The
 error of a step is estimated by the spectral tail of its polynomial: its highest Legendre
-coefficient on the step, relative to ``rtol |u| + atol``. The polynomial itself is the dense output (:meth:`History.at`).
+coefficient on the step, relative to ``rtol |u| + atol``. The polynomial itself is the dense
+output (:meth:`History.at`).
 """
 from __future__ import annotations
 
@@ -189,7 +190,7 @@ class Collocation:
             raise SolverError(f"the growth Jacobian is not finite at t = {t:g} (a law overflowed: check its "
                               f"parameters, k2 especially)", time=t)
         self.J = r.jac                             # (V, n, n)
-        self._lu = None
+        self._inv = None
         return r
 
     def _tangent(self, r, k):
@@ -210,7 +211,7 @@ class Collocation:
         stays good when the step grows (the steps here grow by 1.5-4x while the transient decays).
         """
         udot, dydu, dydt = self._start
-        Z = stage_solve(self._lu[1], h * self.c[None, :, None] * udot[:, None, :])
+        Z = stage_solve(self._inv[1], h * self.c[None, :, None] * udot[:, None, :])
         Y = self.y[:, None, :] + np.einsum("vsn,vyn->vsy", Z, dydu) + (self.c * h)[None, :, None] * dydt[:, None, :]
         return Z, Y
 
@@ -223,8 +224,8 @@ class Collocation:
         V, s, n = self.variants, self.stages, self.u.shape[1]
         times = self.t + self.c * h
         loads = self.system.loads(times)
-        if self._lu is None or self._lu[0] != h:         # the inverses of I - h mu_k J, per variant
-            self._lu = (h, stage_inverses(self.J, h, s))
+        if self._inv is None or self._inv[0] != h:       # the inverses of I - h mu_k J, per variant
+            self._inv = (h, stage_inverses(self.J, h, s))
         Z, Y = self._predict(h)
         scale = self.atol + self.rtol * np.abs(self.u)[:, None, :]
         eta, norm_prev, theta = None, None, None
@@ -250,7 +251,7 @@ class Collocation:
             if not np.all(np.isfinite(rhs)):
                 return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
                               "and their parameters, k2 especially")
-            dZ = stage_solve(self._lu[1], rhs)
+            dZ = stage_solve(self._inv[1], rhs)
             dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ.reshape(V * s, n))))
             if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
                 break

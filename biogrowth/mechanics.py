@@ -452,12 +452,7 @@ class Model:
                     break
                 h, J, _, _, scale = self.constraint(fl, loads)
                 failed |= ~done & ~(np.all(np.isfinite(h), axis=1) & np.all(np.isfinite(J), axis=(1, 2)))
-                if stretch:
-                    dx, dl = -h[:, 0] / (J[:, 0, 0] * fl.s), np.zeros(B)
-                else:
-                    a, b, c, d = J[:, 0, 0] * fl.s, J[:, 0, 1], J[:, 1, 0] * fl.s, J[:, 1, 1]
-                    det = a * d - b * c
-                    dx, dl = -(d * h[:, 0] - b * h[:, 1]) / det, -(a * h[:, 1] - c * h[:, 0]) / det
+                dx, dl = self._newton_step(h, J, fl.s)
                 done |= ~failed & np.all(np.abs(h) <= tol * scale, axis=1) & self._settled(dx, dl, lam)
                 if (done | failed).all():
                     break
@@ -506,6 +501,16 @@ class Model:
     #: largest Newton correction of ``ln s`` (and of ``lam / lam``) at an accepted equilibrium
     SETTLED = 1e-6
 
+    @staticmethod
+    def _newton_step(h, J, s):
+        """Newton's correction ``(d ln s, d lam)`` for the constraint ``h`` with Jacobian ``J`` in
+        ``(s[, lam])``; batched over leading axes (``d lam = 0`` under stretch control)."""
+        if h.shape[-1] == 1:                       # unknown ln s: dh/dln s = s dh/ds
+            return -h[..., 0] / (J[..., 0, 0] * s), np.zeros_like(h[..., 0])
+        a, b, c, d = J[..., 0, 0] * s, J[..., 0, 1], J[..., 1, 0] * s, J[..., 1, 1]
+        det = a * d - b * c
+        return -(d * h[..., 0] - b * h[..., 1]) / det, -(a * h[..., 1] - c * h[..., 0]) / det
+
     @classmethod
     def _settled(cls, dx, dl, lam):
         """Newton's next correction is small: a residual within tolerance where the pressure-radius
@@ -551,12 +556,7 @@ class Model:
             h, J, scale = self.residual(fl, load)
             if not (math.isfinite(h.sum()) and math.isfinite(J.sum())):
                 return None
-            if len(h) == 1:                       # unknown ln s: dh/dln s = s dh/ds
-                dx, dl = -h[0] / (J[0, 0] * fl.s), 0.0
-            else:
-                a, b, c, d = J[0, 0] * fl.s, J[0, 1], J[1, 0] * fl.s, J[1, 1]
-                det = a * d - b * c
-                dx, dl = -(d * h[0] - b * h[1]) / det, -(a * h[1] - c * h[0]) / det
+            dx, dl = (float(v) for v in self._newton_step(h, J, fl.s))
             if np.all(np.abs(h) <= tol * scale) and self._settled(dx, dl, lam):
                 return fl
             if not (math.isfinite(dx) and math.isfinite(dl)):
