@@ -18,8 +18,12 @@ right-hand side. Eliminating the constraint to first order at every stage gives:
     (I - h A (x) J) dZ = -(Z - h A F~),     F~_i = f_i - f_y,i h_y,i^-1 h_i,
     dY_i = -h_y,i^-1 (h_i + h_u,i dZ_i),
 
-with ``Z_i = U_i - u0`` and ``J`` the Jacobian of ``f`` along the constraint (exact, from a
-recent state; Newton only needs it approximately). With ``A = T diag(mu) T^-1`` the stage matrix
+with ``Z_i = U_i - u0`` and ``J`` the Jacobian of ``f`` along the constraint, exact at the
+predicted end of the step: the first evaluation of every step (at the predictor) also gives the
+Jacobian of its last stage, which is held for the step's Newton iterations and for the next
+step's predictor -- a fresh Jacobian every step for the price of one evaluation with
+derivatives (measured: 0.74-0.86x of the time of a Jacobian refreshed only after slow
+convergence, on the paper scenes). With ``A = T diag(mu) T^-1`` the stage matrix
 is ``(T (x) I) diag(I - h mu_k J) (T^-1 (x) I)``: complex blocks of the size of ``J`` instead of
 one real matrix ``s`` times larger (Hairer & Wanner's transformation), one per conjugate pair of
 eigenvalues (and one for the real eigenvalue of odd ``s``), inverted once per step size. The
@@ -220,7 +224,8 @@ class Collocation:
                       "loads for a pressure beyond the limit point, or the growth parameters")
 
     def _newton(self, h):
-        """Stages ``(Z, Y)``, their rates and loads and the iteration count for a step ``h``, or ``(None, reason)``."""
+        """Stages ``(Z, Y)``, their rates and loads and the Jacobian at the predicted end of a step
+        ``h``, or ``(None, reason)``."""
         V, s, n = self.variants, self.stages, self.u.shape[1]
         times = self.t + self.c * h
         loads = self.system.loads(times)
@@ -234,14 +239,19 @@ class Collocation:
             try:
                 with np.errstate(all="ignore"):
                     r = self.system.evaluate((self.u[:, None, :] + Z).reshape(V * s, n), Y.reshape(V * s, -1),
-                                             times, loads=loads, complete=False)
+                                             times, jac=it == 0, loads=loads, complete=False)
             except (FloatingPointError, BiogrowthError) as err:
                 return None, one_line(err) or type(err).__name__
             self.newton_iterations += 1
+            if it == 0:                                # the Jacobian at the predicted end of the step
+                J_end = r.jac.reshape(V, s, n, n)[:, -1]
+                if not np.all(np.isfinite(J_end)):
+                    return None, "the growth Jacobian is not finite there (a law overflowed): check its parameters"
+                inverses = stage_inverses(J_end, h, s)
             balanced = np.all(np.abs(r.h) <= self.eq_tol * r.h_scale)
             if eta is not None and eta <= self.newton_tol and balanced:
                 self._rate = theta if it > 1 else rate
-                return (Z, Y, r, loads, it), None
+                return (Z, Y, r, loads, J_end), None
             if it == self.MAX_NEWTON:
                 break
             h_inv = _inverse(r.h_y)
@@ -251,7 +261,7 @@ class Collocation:
             if not np.all(np.isfinite(rhs)):
                 return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
                               "and their parameters, k2 especially")
-            dZ = stage_solve(self._inv[1], rhs)
+            dZ = stage_solve(inverses, rhs)
             dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ.reshape(V * s, n))))
             if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
                 break
@@ -312,7 +322,7 @@ class Collocation:
                 raise SolverError(f"the collocation step {h:g} from t = {self.t:g} failed: {why}", time=self.t)
             if out is None:
                 self.rejected += 1
-                if not fresh:                      # first a fresh Jacobian, then smaller steps
+                if not fresh:                      # first the predictor's Jacobian afresh, then smaller steps
                     self._jacobian_at(self.t, self.u, self.y)
                     fresh = True
                 else:
@@ -321,7 +331,7 @@ class Collocation:
                     self.h = 0.25 * h
                 retry = True
                 continue
-            Z, Y, r, loads, iterations = out
+            Z, Y, r, loads, J_end = out
             U = self.u[:, None, :] + Z
             err = 0.0 if self.fixed_step is not None else self.error(U)
             factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / (self.stages + 1))))
@@ -338,11 +348,10 @@ class Collocation:
         step.times[-1] = self.t + h if h != span else self.t_bound
         self.t, self.u, self.y, self.q = float(step.times[-1]), U[:, -1].copy(), Y[:, -1].copy(), q[:, -1].copy()
         self._tangent(r, len(step.times) - 1)
+        self.J, self._inv = J_end, None            # the next step's predictor starts from it
         self.h = h * factor
         if self.t >= self.t_bound:
             self.status = "finished"
-        elif iterations > 3:                       # slow convergence: the Jacobian has aged
-            self._jacobian_at(self.t, self.u, self.y)
         return step
 
     def _sliver(self) -> Step:

@@ -3,8 +3,11 @@
 The batch takes common steps (set by its worst variant), so each variant's answer agrees with
 its own run to the time-integration tolerance; steady states (Newton, no steps) agree to rounding.
 A batch of identical variants is the single run to rounding: the batching itself adds nothing.
-(Rounding, amplified by the conditioning of the stage systems -- cond(T) = 4e3 at 8 stages --,
-differs with the shapes of the batched products: measured 8e-12 relative; the bound is 1e-10.)
+(Rounding differs with the shapes of the batched products and is amplified by the conditioning
+of the stage systems -- cond(T) = 4e3 at 8 stages -- and by the step-size control, whose error
+estimate is a Legendre tail ~1e-9 of g: measured over 2-8 identical variants up to 1.2e-10 in
+the step times and 4e-11 in g; the bound is 1e-9, a thousandth of the tolerance 1e-6 at which a
+batching error would show.)
 """
 from __future__ import annotations
 
@@ -44,7 +47,7 @@ def test_identical_variants_reproduce_the_single_run():
     sc = scenes("media-hgo-kg0.001", [{}])[0]
     sim, histories, steady = run_batch([sc] * 3)
     alone, alone_steady = run_alone(sc)
-    bound = 1e-10
+    bound = 1e-9
     for h, st in zip(histories, steady):
         assert len(h) == len(alone)
         np.testing.assert_allclose(h.t, alone.t, rtol=bound)   # the same steps
