@@ -147,7 +147,8 @@ class Collocation:
     ``y0`` must be in equilibrium with ``u0`` (as the simulation's states are). ``step()``
     returns the next accepted :class:`Step`; ``status`` becomes ``"finished"`` at ``t_bound``.
     ``stages`` defaults to :func:`default_stages` of ``rtol``; ``fixed_step`` switches the error
-    control off (steps of that length; ``rtol`` then sets only Newton's tolerances).
+    control off (steps of that length; ``rtol`` then sets only Newton's tolerances). ``start``
+    may give the rates at ``(t0, u0, y0)`` with their Jacobian, if the caller has evaluated them.
 
     With a model of ``V`` variants, ``u0``, ``y0``, ``q0`` are ``(V, ...)`` (one variant may be
     given without the leading axis): all variants take the same steps, each Newton iteration is
@@ -160,7 +161,7 @@ class Collocation:
     MAX_NEWTON = 12
 
     def __init__(self, system: GrowthSystem, t0, u0, y0, q0, t_bound, rtol, stages=None, eq_tol=None,
-                 fixed_step=None):
+                 fixed_step=None, start=None):
         self.system = system
         self.t, self.t_bound = float(t0), float(t_bound)
         self.u, self.y, self.q = (np.array(a, dtype=float, ndmin=2) for a in (u0, y0, q0))
@@ -176,7 +177,7 @@ class Collocation:
         self.fixed_step = None if fixed_step is None else float(fixed_step)
         self.newton_iterations = 0
         self.rejected = 0
-        start = self._jacobian_at(self.t, self.u, self.y)
+        start = self._jacobian_at(self.t, self.u, self.y, start)
         udot = start.udot
         self._tangent(start, 0)
         self._rate = None                          # Newton's contraction rate in the last step
@@ -188,9 +189,10 @@ class Collocation:
         self.h = min(span, np.inf if speed == 0 else self.rtol ** (1.0 / self.stages) / speed,
                      np.inf if curvature == 0 else (1e-2 / curvature) ** (1.0 / self.stages))
 
-    def _jacobian_at(self, t, u, y):
-        r = self.system.evaluate(u, y, [t], jac=True)
-        if not np.all(np.isfinite(r.jac)):
+    def _jacobian_at(self, t, u, y, rates=None):
+        """The Jacobian at ``(t, u, y)`` becomes the predictor's; returns the rates there (``rates``, if given)."""
+        r = self.system.evaluate(u, y, [t], jac=True) if rates is None else rates
+        if not np.isfinite(r.jac).all():
             raise SolverError(f"the growth Jacobian is not finite at t = {t:g} (a law overflowed: check its "
                               f"parameters, k2 especially)", time=t)
         self.J = r.jac                             # (V, n, n)
@@ -245,10 +247,10 @@ class Collocation:
             self.newton_iterations += 1
             if it == 0:                                # the Jacobian at the predicted end of the step
                 J_end = r.jac.reshape(V, s, n, n)[:, -1]
-                if not np.all(np.isfinite(J_end)):
+                if not np.isfinite(J_end).all():
                     return None, "the growth Jacobian is not finite there (a law overflowed): check its parameters"
                 inverses = stage_inverses(J_end, h, s)
-            balanced = np.all(np.abs(r.h) <= self.eq_tol * r.h_scale)
+            balanced = (np.abs(r.h) <= self.eq_tol * r.h_scale).all()
             if eta is not None and eta <= self.newton_tol and balanced:
                 self._rate = theta if it > 1 else rate
                 return (Z, Y, r, loads, J_end), None
@@ -258,14 +260,14 @@ class Collocation:
             corr = np.einsum("bij,bj->bi", h_inv, r.h)
             Ft = (r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)).reshape(V, s, n)
             rhs = -(Z - h * np.einsum("ij,vjn->vin", self.A, Ft))
-            if not np.all(np.isfinite(rhs)):
+            if not np.isfinite(rhs).all():
                 return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
                               "and their parameters, k2 especially")
             dZ = stage_solve(inverses, rhs)
             dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ.reshape(V * s, n))))
-            if not (np.all(np.isfinite(dZ)) and np.all(np.isfinite(dY))):
+            if not (np.isfinite(dZ).all() and np.isfinite(dY).all()):
                 break
-            norm = float(np.max(np.abs(dZ) / scale))
+            norm = float((np.abs(dZ) / scale).max())
             if norm_prev is not None:
                 theta = norm / norm_prev if norm_prev > 0 else 0.0
                 if theta >= 0.99:                  # diverging: a smaller step (or a fresh Jacobian)
@@ -275,7 +277,7 @@ class Collocation:
                 eta = rate / (1.0 - rate) * norm if rate is not None else (0.0 if norm == 0 else None)
             norm_prev = norm
             Z, Y = Z + dZ, Y + dY.reshape(Y.shape)
-            if np.any(Y[..., 0] <= 0) or (Y.shape[-1] > 1 and np.any(Y[..., 1] <= 0)):
+            if (Y[..., 0] <= 0).any() or (Y.shape[-1] > 1 and (Y[..., 1] <= 0).any()):
                 break
         return None, self.NO_CONVERGENCE
 

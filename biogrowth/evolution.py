@@ -130,7 +130,7 @@ class GrowthSystem:
         return Loads.linear(base, times - t_ref)
 
     def check_growth(self, g, t):
-        if not np.all(np.isfinite(g)) or np.any(g <= 0):
+        if not np.isfinite(g).all() or (g <= 0).any():
             raise SolverError(f"the growth factor left (0, inf) at t = {t:g} (min {np.min(g):.3g}, "
                               f"max {np.max(g):.3g}); tighten rtol or check the growth parameters", time=t)
 
@@ -240,7 +240,7 @@ class GrowthSystem:
         F = fl.force - self.per_state(self.M_h, len(g))
         T, dT, _ = self._gradient(g, jac)
         udot, Kd, phi1 = self._invert(omega, self.to_dofs(omega * F - T))
-        if not np.all(np.isfinite(udot)):
+        if not np.isfinite(udot).all():
             t = float(np.asarray(times)[0])
             raise SolverError(f"the growth rate is not finite at t = {t:g} (a law gave NaN/inf, or the driving "
                               "force overflowed); check the layer laws and their parameters", time=t)

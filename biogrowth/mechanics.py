@@ -451,15 +451,16 @@ class Model:
                     failed = ~done
                     break
                 h, J, _, _, scale = self.constraint(fl, loads)
-                failed |= ~done & ~(np.all(np.isfinite(h), axis=1) & np.all(np.isfinite(J), axis=(1, 2)))
+                failed |= ~done & ~(np.isfinite(h).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
                 dx, dl = self._newton_step(h, J, fl.s)
-                done |= ~failed & np.all(np.abs(h) <= tol * scale, axis=1) & self._settled(dx, dl, lam)
+                rounding = (np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam)   # no correction left to make
+                balanced = (np.abs(h) <= tol * scale).all(axis=1) & self._settled(dx, dl, lam)
+                done |= ~failed & (balanced | rounding)
                 if (done | failed).all():
                     break
                 step = np.minimum(1.0, np.minimum(0.5 / np.maximum(np.abs(dx), 1e-300),
                                                   0.2 * lam / np.maximum(np.abs(dl), 1e-300)))
                 moving = ~(done | failed)
-                done |= moving & (np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam)   # converged to rounding
                 x_new, lam_new = x + step * dx, lam + step * dl
                 broke = moving & ~(np.isfinite(x_new) & np.isfinite(lam_new) & (lam_new > 0))
                 failed |= broke
@@ -559,6 +560,8 @@ class Model:
             dx, dl = (float(v) for v in self._newton_step(h, J, fl.s))
             if np.all(np.abs(h) <= tol * scale) and self._settled(dx, dl, lam):
                 return fl
+            if abs(dx) < 1e-15 and abs(dl) < 1e-15 * lam:       # no correction left to make
+                return fl
             if not (math.isfinite(dx) and math.isfinite(dl)):
                 return None
             step = min(1.0, 0.5 / max(abs(dx), 1e-300), 0.2 * lam / max(abs(dl), 1e-300))
@@ -566,8 +569,6 @@ class Model:
             lam += step * dl
             if lam <= 0:
                 return None
-            if step == 1.0 and abs(dx) < 1e-15 and abs(dl) < 1e-15 * lam:
-                return self.fields(g, math.exp(x), lam, growth, "y")
         return None
 
     def _axial(self, g, load, growth, s, lam):

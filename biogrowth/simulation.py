@@ -362,12 +362,27 @@ class Simulation:
                           time=np.full(self.variants, t))
         return system.unknowns(fl, loads.mode)
 
+    def _start(self, system):
+        """The equilibrium unknowns at the start of a growth interval, and the rates there with their
+        Jacobian: the last equilibrium is checked by one evaluation and solved afresh only if the event
+        moved it (a law whose energy depends on the deformation changed, say); then the rates are None."""
+        g = self.u[:, self.model.dof]
+        system.check_growth(g, self.t)
+        s, lam = self.guess
+        y = np.stack([s] if system.loads([self.t]).mode == "stretch" else [s, lam], axis=-1)
+        r = system.evaluate(self.u, y, [self.t], jac=True)
+        dx, dl = Model._newton_step(r.h, r.h_y, s)
+        tol = system.tol or Model.EQUILIBRIUM_TOL
+        if (np.abs(r.h) <= tol * r.h_scale).all() and Model._settled(dx, dl, r.fields.lam).all():
+            return y, r
+        return self._unknowns(system, self.t, self.u, self.guess), None
+
     def _collocation_step(self, t_next):
         """One step of :class:`Collocation`: all its stages are recorded (its polynomial is the dense output)."""
         if self._solver is None:
             self._system = system = self._growth_system(t_next)
-            y0 = self._unknowns(system, self.t, self.u, self.guess)
-            self._solver = Collocation(system, self.t, self.u, y0, self.q, t_next, self.rtol)
+            y0, start = self._start(system)
+            self._solver = Collocation(system, self.t, self.u, y0, self.q, t_next, self.rtol, start=start)
             self._segment += 1
         solver = self._solver
         if self.steps >= self.max_steps:
