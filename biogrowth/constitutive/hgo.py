@@ -81,10 +81,10 @@ class HGO(ElasticEnergy):
         Wi = zeros_gradient(I)
         Wi[0] = 0.5 * self.mu
         H = zeros_hessian(I) if second else None
-        if self.fibres:                          # both families in one call
-            w, dw, d2w = self._fibre(I[[3, 5]])
+        if self.fibres:                          # both families (I4, I6: rows 3 and 5) in one call
+            w, dw, d2w = self._fibre(I[3:6:2])
             W = W + w[0] + w[1]
-            Wi[[3, 5]] = dw
+            Wi[3:6:2] = dw
             if second:
                 H[3, 3], H[5, 5] = d2w
         return W, Wi, H
