@@ -522,8 +522,8 @@ class Model:
 
     @classmethod
     def equilibrium_tol(cls, rtol: float) -> float:
-        """The residual that suits a time integration to ``rtol``: ``1e-3 rtol`` within [1e-13, 1e-10]."""
-        return min(1e-10, max(cls.EQUILIBRIUM_TOL, 1e-3 * rtol))
+        """The residual that suits a time integration to ``rtol``: ``1e-3 rtol`` within [1e-13, 1e-7]."""
+        return min(1e-7, max(cls.EQUILIBRIUM_TOL, 1e-3 * rtol))
 
     def solve(self, g, load: Load, growth, guess, derivatives="y", time=None, tol=None) -> Fields:
         """Equilibrium ``(s, lam)`` for ``g`` under ``load``, from ``guess = (s, lam)``.
