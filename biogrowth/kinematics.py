@@ -62,6 +62,7 @@ class CylindricalInvariants:
         B[7, 9] = 0.5 * cg * (c1 * s2 + s1 * c2)
         self.coefficients = A
         self.shear_coefficients = B
+        self._shear_cols = np.flatnonzero(np.any(B != 0, axis=0))     # none without fibres
         # only the invariants a law uses (rows ``used``) and the monomials they need are evaluated
         self.used = np.arange(9) if used is None else np.array(sorted(used), dtype=int)
         self.used_pairs = np.ix_(self.used, self.used)      # W_ij of the used rows: W_ij[used_pairs]
@@ -100,7 +101,10 @@ class CylindricalInvariants:
 
     def shear_stress(self, W_i, e):
         """Physical Cauchy shear ``sigma_tz = 2 l_t l_z sum_i W_i dI_i/dC_tz`` (MODEL.md §4)."""
-        dI = self.shear_coefficients @ self.monomials(e)
+        cols = self._shear_cols
+        if len(cols) == 0:                           # no fibre families: no invariant depends on C_tz
+            return np.zeros(e.shape[1:])
+        dI = self.shear_coefficients[:, cols] @ np.exp(2.0 * (MONOMIALS[cols] @ e))
         return 2.0 * np.exp(e[1] + e[2]) * np.einsum("in,in->n", W_i, dI)
 
 

@@ -183,14 +183,16 @@ class Simulation:
                    for k, v in scalars.items()}
         layers = {layer.name: (r[:, sl.stop - 1] - r[:, sl.start]).tolist()
                   for layer, sl in zip(self.artery, m.grid.slices)}
+        arrays = {"g": g, "gdot": gdot, "r": r, "sigma_rr": sigma_rr, "sigma_tt": sigma_tt, "sigma_zz": sigma_zz,
+                  "sigma_tz": shear, "p": p, "M": M}
+        names = list(scalars) + list(arrays)
+        rows = zip(*scalars.values(), *arrays.values())      # a 2-D array iterates over its rows (one per state)
         out = []
-        for k in range(len(g)):
-            t = t_all[k]
-            values = {name: v[k] for name, v in scalars.items()}
-            values.update(g=g[k], gdot=gdot[k], r=r[k], sigma_rr=sigma_rr[k], sigma_tt=sigma_tt[k],
-                          sigma_zz=sigma_zz[k], sigma_tz=shear[k], p=p[k], M=M[k])
-            thick = {name: v[k] for name, v in layers.items()}
+        for k, (row, layer_row) in enumerate(zip(rows, zip(*layers.values()))):
+            values = dict(zip(names, row))
+            thick = dict(zip(layers, layer_row))
             if not finite[k]:
+                t = values["t"]
                 bad = [key for key, v in values.items() if not np.all(np.isfinite(v))]
                 variant = f" in variant {k // len(times)}" if self.variants > 1 else ""
                 raise SolverError(f"non-finite {', '.join(bad)} at t = {t:g}{variant}; the history up to the last "
