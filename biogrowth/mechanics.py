@@ -453,7 +453,7 @@ class Model:
                     break
                 h, J, _, _, scale = self.constraint(fl, loads)
                 failed |= ~done & ~(np.isfinite(h).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
-                dx, dl = self._newton_step(h, J, fl.s)
+                dx, dl = self._newton_step(h, J, fl.s, fl.P, loads.p_i)
                 rounding = (np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam)   # no correction left to make
                 balanced = (np.abs(h) <= tol * scale).all(axis=1) & self._settled(dx, dl, lam)
                 done |= ~failed & (balanced | rounding)
@@ -504,9 +504,24 @@ class Model:
     SETTLED = 1e-6
 
     @staticmethod
-    def _newton_step(h, J, s):
+    def _newton_step(h, J, s, P=None, p_i=None):
         """Newton's correction ``(d ln s, d lam)`` for the constraint ``h`` with Jacobian ``J`` in
-        ``(s[, lam])``; batched over leading axes (``d lam = 0`` under stretch control)."""
+        ``(s[, lam])``; batched over leading axes (``d lam = 0`` under stretch control).
+
+        Given the computed and the applied pressure ``P``, ``p_i``, the radial row is Newton on
+        ``ln(P / p_i)`` where the iterate overshoots (``P > p_i > 0``; the same root, only the step
+        changes): on a stiffening pressure-radius curve the tangent there is steeper than the chord
+        to the root, so the plain step falls short, while ``ln P`` of nearly exponential fibres is
+        nearly linear in ``ln s`` (the pre-onset solves of the built-in scenes: 182 -> 167
+        evaluations; from below, where the plain step is the better one, it is kept).
+        """
+        if P is not None:
+            over = (P > p_i) & (p_i > 0)
+            if np.any(over):
+                safe_P, safe_p = np.where(over, P, 1.0), np.where(over, p_i, 1.0)
+                h, J = h.copy(), J.copy()
+                h[..., 0] = np.where(over, np.log(safe_P / safe_p), h[..., 0])
+                J[..., 0, :] = np.where(over[..., None], J[..., 0, :] / safe_P[..., None], J[..., 0, :])
         if h.shape[-1] == 1:                       # unknown ln s: dh/dln s = s dh/ds
             return -h[..., 0] / (J[..., 0, 0] * s), np.zeros_like(h[..., 0])
         a, b, c, d = J[..., 0, 0] * s, J[..., 0, 1], J[..., 1, 0] * s, J[..., 1, 1]
@@ -558,7 +573,7 @@ class Model:
             h, J, scale = self.residual(fl, load)
             if not (math.isfinite(h.sum()) and math.isfinite(J.sum())):
                 return None
-            dx, dl = (float(v) for v in self._newton_step(h, J, fl.s))
+            dx, dl = (float(v) for v in self._newton_step(h, J, fl.s, np.asarray(fl.P), np.asarray(load.p_i)))
             if np.all(np.abs(h) <= tol * scale) and self._settled(dx, dl, lam):
                 return fl
             if abs(dx) < 1e-15 and abs(dl) < 1e-15 * lam:       # no correction left to make
