@@ -151,8 +151,11 @@ class GrowthSystem:
         return fl, load
 
     def _gradient(self, g, jac):
-        """Gradient term ``T`` per node (batched), its Jacobian, and the gradient energy density."""
+        """Gradient term ``T`` per node (batched), its Jacobian, and the gradient energy density (scalar
+        zeros when no layer has the term)."""
         m = self.model
+        if not m.coupled:                          # no layer has kappa_hat > 0: no term
+            return 0.0, 0.0, 0.0
         B, N = g.shape
         T, e_grad = np.zeros((B, N)), np.zeros((B, N))
         dT = np.zeros((B, N, N)) if jac else None

@@ -334,17 +334,18 @@ class Simulation:
         fl = _batch(rates.fields)
         state = self._record(self._states([self.t], fl, self._system.load_at(self.t), rates.gdot[None],
                                           [rates.energy], self.q))
-        self._accepted(fl, solver.status == "finished", t_next)
+        self._accepted(fl, [0], solver.status == "finished", t_next)
         return state
 
-    def _accepted(self, last, finished, t_next):
-        """After an accepted step: its last equilibria ``last`` (batched over the variants) guess the
-        next ones; at the end of the interval the integrator restarts and the event at ``t_next`` acts."""
-        self.guess = (last.s, last.lam)
+    def _accepted(self, fl, ends, finished, t_next):
+        """After an accepted step: the equilibria ``ends`` of its batched fields ``fl`` (the last of each
+        variant) guess the next ones; at the end of the interval the integrator restarts and the event
+        at ``t_next`` acts."""
+        self.guess = (fl.s[ends], fl.lam[ends])
         if finished:
             self._solver = None
             self.t = t_next
-            self._on_event(t_next, last)
+            self._on_event(t_next, fl.take(ends))
 
     def _growth_system(self, t_next):
         """The growth equation on the interval from the current time to the event ``t_next``."""
@@ -396,7 +397,7 @@ class Simulation:
         state = self._record(self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy,
                                           step.q.reshape(self.variants * k, -1)), self._step_id)
         self.t, self.u, self.q = solver.t, solver.u.copy(), solver.q.copy()
-        self._accepted(rates.fields.take(self._last_of(k)), solver.status == "finished", t_next)
+        self._accepted(rates.fields, self._last_of(k), solver.status == "finished", t_next)
         return state
 
     def advance(self, t):
