@@ -308,7 +308,9 @@ class Model:
 
     # ------------------------------------------------------------------ fields and derivatives
     def fields(self, g, s, lam, growth, derivatives="y") -> Fields:
-        """Fields at ``(g, s, lam)``; ``derivatives`` is ``"none"``, ``"y"`` (in s, lam) or ``"g"`` (all).
+        """Fields at ``(g, s, lam)`` with the ``derivatives``: ``"none"``; ``"equilibrium"``: of ``P`` and
+        ``N`` in ``y = (s, lam)`` (what Newton on the equilibrium needs); ``"y"``: also of the growth force
+        in ``y`` and of ``P``, ``N`` in ``g`` (what the collocation's Newton needs); ``"g"``: all.
 
         ``g`` of shape ``(N,)`` with scalar ``s``, ``lam`` gives one state; ``(B, N)`` with ``(B,)``
         arrays a batch (every output with a leading axis ``B``).
@@ -360,20 +362,22 @@ class Model:
         f_s = a_f * Ls
         f_l = a_f * Ll + c * (t_tz - tau_t) * il
         P_s, P_l = f_s @ w, f_l @ w
-        sig_s, sig_l = f_s @ QT - P_s[:, None], f_l @ QT - P_l[:, None]
         # u = tau_z - tau_t / 2
         u_t, u_z, u_g = t_zt - 0.5 * t_tt, t_zz - 0.5 * t_tz, t_zg - 0.5 * t_tg
         a_u = dvdR * u_t
         N_s = k * ((a_u * Ls) @ w) + np.pi * (P + s * P_s)
         N_l = -Nw / lam + k * ((a_u * Ll + dvdR * u_z * il) @ w) + np.pi * s * P_l
+        out.P_y, out.N_y = np.empty((B, 2)), np.empty((B, 2))
+        out.P_y[:, 0], out.P_y[:, 1], out.N_y[:, 0], out.N_y[:, 1] = P_s, P_l, N_s, N_l
+        if derivatives == "equilibrium":
+            return out
         # growth force F = M - psi_g = m + 3 sigma_rr / g with the local m = (tau_t + tau_z)/g - psi_g
+        sig_s, sig_l = f_s @ QT - P_s[:, None], f_l @ QT - P_l[:, None]
         m_t = (t_tt + t_zt) * ig - loc.psi_ge[:, 0]
         m_z = (t_tz + t_zz) * ig - loc.psi_ge[:, 1]
-        F_s = m_t * Ls + 3.0 * sig_s * ig
-        F_l = m_t * Ll + m_z * il + 3.0 * sig_l * ig
-        out.P_y, out.N_y, out.F_y = np.empty((B, 2)), np.empty((B, 2)), np.empty((B, 2, N))
-        out.P_y[:, 0], out.P_y[:, 1], out.N_y[:, 0], out.N_y[:, 1] = P_s, P_l, N_s, N_l
-        out.F_y[:, 0], out.F_y[:, 1] = F_s, F_l
+        out.F_y = np.empty((B, 2, N))
+        out.F_y[:, 0] = m_t * Ls + 3.0 * sig_s * ig
+        out.F_y[:, 1] = m_t * Ll + m_z * il + 3.0 * sig_l * ig
         # d e_t / d g_k through r: Lg[j, k] = 3 Q[j, k] dvdR_k / (g_k lam r_j^2); direct: -1/g
         rowc = 3.0 / (lc * r2)
         colc = dvdR * ig
@@ -400,15 +404,18 @@ class Model:
     def constraint(fl: Fields, loads: Loads):
         """The equilibrium constraint ``h(g, y, t) = 0`` at a batch of fields, ``y = (s[, lam])``.
 
-        Returns ``h`` ``(B, ny)``, ``h_y`` ``(B, ny, ny)``, ``h_g`` per node ``(B, ny, N)``, the
-        explicit time rate ``h_t`` ``(B, ny)`` and the natural scales ``(B, ny)``.
+        Returns ``h`` ``(B, ny)``, ``h_y`` ``(B, ny, ny)``, ``h_g`` per node ``(B, ny, N)`` (None for
+        fields without g-derivatives), the explicit time rate ``h_t`` ``(B, ny)`` and the natural
+        scales ``(B, ny)``.
         """
         B = len(loads.p_i)
         ny = 1 if loads.mode == "stretch" else 2
-        h, h_y, h_g = np.empty((B, ny)), np.empty((B, ny, ny)), np.empty((B, ny, fl.P_g.shape[-1]))
+        h, h_y = np.empty((B, ny)), np.empty((B, ny, ny))
+        h_g = None if fl.P_g is None else np.empty((B, ny, fl.P_g.shape[-1]))
         h_t, scale = np.empty((B, ny)), np.empty((B, ny))
         h[:, 0] = fl.P - loads.p_i                 # radial: the computed pressure balances p_i(t)
-        h_g[:, 0] = fl.P_g
+        if h_g is not None:
+            h_g[:, 0] = fl.P_g
         scale[:, 0] = np.abs(loads.p_i) + fl.P_scale
         if ny == 1:                                # h = P(s, lam(t), g) - p_i(t)
             h_y[:, 0, 0] = fl.P_y[:, 0]
@@ -416,7 +423,8 @@ class Model:
             return h, h_y, h_g, h_t, scale
         h_y[:, 0] = fl.P_y
         h_t[:, 0] = -loads.dp_i
-        h_g[:, 1] = fl.N_g
+        if h_g is not None:
+            h_g[:, 1] = fl.N_g
         h_y[:, 1] = fl.N_y
         if loads.mode == "force":
             h[:, 1] = fl.N - loads.value
@@ -435,7 +443,7 @@ class Model:
         the others go on. A state it cannot converge is solved alone by :meth:`solve` (bracketing,
         limit points), or, without ``fallback``, None is returned; with several variants a
         :class:`SolverError` names the variants of those states.
-        Returns batched fields with derivatives in ``y``.
+        Returns batched fields with the equilibrium's derivatives (``"equilibrium"``).
         """
         tol = tol or self.EQUILIBRIUM_TOL
         B = len(loads.p_i)
@@ -447,7 +455,7 @@ class Model:
         with np.errstate(all="ignore"):
             for _ in range(40):
                 try:
-                    fl = self.fields(g, np.exp(x), lam, growth, "y")
+                    fl = self.fields(g, np.exp(x), lam, growth, "equilibrium")
                 except FloatingPointError:         # every state unphysical
                     failed = ~done
                     break
@@ -482,7 +490,7 @@ class Model:
             start = (float(np.broadcast_to(guess[0], (B,))[k]), float(np.broadcast_to(guess[1], (B,))[k]))
             one = self.solve(g[k], loads[k], growth, start, "y", time=None if time is None else time[k], tol=tol)
             s[k], lam[k] = one.s, one.lam
-        return self.fields(g, s, lam, growth, "y")
+        return self.fields(g, s, lam, growth, "equilibrium")
 
     def residual(self, fl: Fields, load: Load):
         """Equilibrium residual ``h``, its Jacobian in the unknowns, and the natural scales."""

@@ -128,7 +128,7 @@ class Simulation:
         self._system = None
         self._segment = 0
         self._step_id = -1
-        self._last = None               # fields (with derivatives in y) of the last equilibrium before onset
+        self._last = None               # fields (with the equilibrium's derivatives) of the last equilibrium before onset
         self._E0 = None
         self._record_equilibria([0.0], 0.0)
 
