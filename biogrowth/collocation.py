@@ -40,7 +40,7 @@ import numpy as np
 from numpy.polynomial import legendre as L
 
 from .errors import BiogrowthError, SolverError, one_line
-from .evolution import GrowthSystem, Rates, _inverse
+from .evolution import GrowthSystem, Rates, _inverse, _matvec
 from .mechanics import Loads, Model
 
 
@@ -100,9 +100,7 @@ def stage_inverses(J, h, s):
 def stage_solve(inverses, rhs):
     """``(I - h A (x) J)^-1 rhs`` for ``rhs`` ``(V, s, n)`` from the :func:`stage_inverses`."""
     _, T, Tinv = eigen(rhs.shape[1])
-    w = np.einsum("ks,vsn->vkn", Tinv, rhs)
-    w = np.einsum("vkij,vkj->vki", inverses, w)
-    return np.einsum("sk,vkn->vsn", T, w).real
+    return (T @ _matvec(inverses, Tinv @ rhs)).real
 
 
 def default_stages(rtol: float, points: int = 1) -> int:
@@ -205,8 +203,7 @@ class Collocation:
         per = len(r.udot) // self.variants
         idx = np.arange(self.variants) * per + k
         h_inv = _inverse(r.h_y[idx])
-        self._start = (r.udot[idx], -np.einsum("vij,vjn->vin", h_inv, r.h_u[idx]),
-                       -np.einsum("vij,vj->vi", h_inv, r.h_t[idx]))
+        self._start = (r.udot[idx], -(h_inv @ r.h_u[idx]), -_matvec(h_inv, r.h_t[idx]))
 
     # ------------------------------------------------------------------ one step
     def _predict(self, h):
@@ -218,7 +215,7 @@ class Collocation:
         """
         udot, dydu, dydt = self._start
         Z = stage_solve(self._inv[1], h * self.c[None, :, None] * udot[:, None, :])
-        Y = self.y[:, None, :] + np.einsum("vsn,vyn->vsy", Z, dydu) + (self.c * h)[None, :, None] * dydt[:, None, :]
+        Y = self.y[:, None, :] + Z @ np.swapaxes(dydu, 1, 2) + (self.c * h)[None, :, None] * dydt[:, None, :]
         return Z, Y
 
     #: why a step fails, when Newton does not converge (the default reason)
@@ -257,14 +254,14 @@ class Collocation:
             if it == self.MAX_NEWTON:
                 break
             h_inv = _inverse(r.h_y)
-            corr = np.einsum("bij,bj->bi", h_inv, r.h)
-            Ft = (r.udot - np.einsum("bdk,bk->bd", r.udot_y, corr)).reshape(V, s, n)
-            rhs = -(Z - h * np.einsum("ij,vjn->vin", self.A, Ft))
+            corr = _matvec(h_inv, r.h)
+            Ft = (r.udot - _matvec(r.udot_y, corr)).reshape(V, s, n)
+            rhs = -(Z - h * (self.A @ Ft))
             if not np.isfinite(rhs).all():
                 return None, ("the growth rates are not finite there (a law overflowed): check the layer laws "
                               "and their parameters, k2 especially")
             dZ = stage_solve(inverses, rhs)
-            dY = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, dZ.reshape(V * s, n))))
+            dY = -(corr + _matvec(h_inv, _matvec(r.h_u, dZ.reshape(V * s, n))))
             if not (np.isfinite(dZ).all() and np.isfinite(dY).all()):
                 break
             norm = float((np.abs(dZ) / scale).max())

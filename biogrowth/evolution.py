@@ -59,6 +59,12 @@ class Rates:
         return Rates(**out)
 
 
+def _matvec(A, x):
+    """Batched matrix-vector products ``sum_j A[..., i, j] x[..., j]`` (a matmul: on these small
+    batches about half the overhead of the equivalent einsum)."""
+    return (A @ x[..., None])[..., 0]
+
+
 def _inverse(A):
     """Inverses of a batch ``(B, n, n)`` of 1x1 or 2x2 constraint Jacobians, in closed form."""
     if A.shape[-1] == 1:
@@ -272,7 +278,7 @@ class GrowthSystem:
         if phi1 is None:
             phi1 = self._invert(m.grid.w * fl.dvdR, None, gdot)
         omega = m.grid.w * fl.dvdR
-        ydot = -np.einsum("bij,bj->bi", _inverse(r.h_y), np.einsum("bkd,bd->bk", r.h_u, r.udot) + r.h_t)
+        ydot = -_matvec(_inverse(r.h_y), _matvec(r.h_u, r.udot) + r.h_t)
         r.sdot = ydot[:, 0]
         r.lamdot = loads.rate if loads.mode == "stretch" else ydot[:, 1]
         W = fl.local.W + self._gradient(g, False)[2]
