@@ -355,7 +355,8 @@ def check_structure(data, what="scene"):
 
 
 def _parse(text: str, label: str, json_first: bool):
-    if _flow_depth(text) > _MAX_FLOW_DEPTH:
+    # the depth is at most the number of opening brackets: count before walking the text
+    if text.count("[") + text.count("{") > _MAX_FLOW_DEPTH and _flow_depth(text) > _MAX_FLOW_DEPTH:
         raise InvalidInputError(f"scene {label} is nested more than {MAX_DEPTH} levels deep")
     try:
         return json.loads(text) if json_first else yaml.load(text, Loader=_Loader)
