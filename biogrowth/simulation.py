@@ -128,7 +128,7 @@ class Simulation:
         self._system = None
         self._segment = 0
         self._step_id = -1
-        self._last = None               # fields (with the equilibrium's derivatives) of the last equilibrium before onset
+        self._last = None               # fields of the last equilibrium before onset (equilibrium derivatives)
         self._E0 = None
         self._record_equilibria([0.0], 0.0)
 
@@ -146,10 +146,12 @@ class Simulation:
         return self.model.growth_laws(t_mid)
 
     def _loads(self, times, t_mid) -> Loads:
-        """The loads of every variant at ``times`` (variant-major), with the rates of the piece at ``t_mid``."""
+        """The loads of every variant at ``times`` (variant-major), with the rates of the piece at ``t_mid``
+        (the protocol is linear on it: the loads are carried from those at the first time)."""
         held = [None] * self.variants if self.N_frozen is None else self.N_frozen
-        return Loads.of([p.load(t, t_mid, None if f is None else float(f))
-                         for p, f in zip(self.protocols, held) for t in times])
+        base = Loads.of([p.load(times[0], t_mid, None if f is None else float(f))
+                         for p, f in zip(self.protocols, held)])
+        return Loads.linear(base, np.asarray(times, dtype=float) - times[0])
 
     def _load_at(self, t_mid):
         return lambda t: self._loads([t], t_mid)
