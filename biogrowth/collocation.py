@@ -26,7 +26,8 @@ derivatives (measured: 0.74-0.86x of the time of a Jacobian refreshed only after
 convergence, on the paper scenes). With ``A = T diag(mu) T^-1`` the stage matrix
 is ``(T (x) I) diag(I - h mu_k J) (T^-1 (x) I)``: complex blocks of the size of ``J`` instead of
 one real matrix ``s`` times larger (Hairer & Wanner's transformation), one per conjugate pair of
-eigenvalues (and one for the real eigenvalue of odd ``s``), inverted once per step size. The
+eigenvalues (and one for the real eigenvalue of odd ``s``), inverted twice per attempted step:
+with the predictor's Jacobian and with the one at the predicted end. The
 error of a step is estimated by the spectral tail of its polynomial: its highest Legendre
 coefficient on the step, relative to ``rtol |u| + atol``. The polynomial itself is the dense
 output (:meth:`History.at`).
@@ -189,12 +190,13 @@ class Collocation:
 
     def _jacobian_at(self, t, u, y, rates=None):
         """The Jacobian at ``(t, u, y)`` becomes the predictor's; returns the rates there (``rates``, if given)."""
+        if rates is not None and rates.jac is None:
+            raise ValueError("the start rates must carry the Jacobian (GrowthSystem.evaluate with jac=True)")
         r = self.system.evaluate(u, y, [t], jac=True) if rates is None else rates
         if not np.isfinite(r.jac).all():
             raise SolverError(f"the growth Jacobian is not finite at t = {t:g} (a law overflowed: check its "
                               f"parameters, k2 especially)", time=t)
         self.J = r.jac                             # (V, n, n)
-        self._inv = None
         return r
 
     def _tangent(self, r, k):
@@ -214,7 +216,7 @@ class Collocation:
         stays good when the step grows (the steps here grow by 1.5-4x while the transient decays).
         """
         udot, dydu, dydt = self._start
-        Z = stage_solve(self._inv[1], h * self.c[None, :, None] * udot[:, None, :])
+        Z = stage_solve(stage_inverses(self.J, h, self.stages), h * self.c[None, :, None] * udot[:, None, :])
         Y = self.y[:, None, :] + Z @ np.swapaxes(dydu, 1, 2) + (self.c * h)[None, :, None] * dydt[:, None, :]
         return Z, Y
 
@@ -228,8 +230,6 @@ class Collocation:
         V, s, n = self.variants, self.stages, self.u.shape[1]
         times = self.t + self.c * h
         loads = self.system.loads(times)
-        if self._inv is None or self._inv[0] != h:       # the inverses of I - h mu_k J, per variant
-            self._inv = (h, stage_inverses(self.J, h, s))
         Z, Y = self._predict(h)
         scale = self.atol + self.rtol * np.abs(self.u)[:, None, :]
         eta, norm_prev, theta = None, None, None
@@ -347,7 +347,7 @@ class Collocation:
         step.times[-1] = self.t + h if h != span else self.t_bound
         self.t, self.u, self.y, self.q = float(step.times[-1]), U[:, -1].copy(), Y[:, -1].copy(), q[:, -1].copy()
         self._tangent(r, len(step.times) - 1)
-        self.J, self._inv = J_end, None            # the next step's predictor starts from it
+        self.J = J_end                             # the next step's predictor starts from it
         self.h = h * factor
         if self.t >= self.t_bound:
             self.status = "finished"

@@ -121,10 +121,11 @@ class GrowthSystem:
     def g_of(self, u):
         return u[..., self.model.dof]
 
-    def unknowns(self, fl, mode):
-        """The equilibrium unknowns ``y`` of fields ``fl``: ``(s,)`` under stretch control, else ``(s, lam)``
-        (with a leading batch axis for batched fields)."""
-        return np.stack([fl.s] if mode == "stretch" else [fl.s, fl.lam], axis=-1)
+    @staticmethod
+    def unknowns(s, lam, mode):
+        """The equilibrium unknowns ``y`` of ``(s, lam)``: ``(s,)`` under stretch control, else ``(s, lam)``
+        (with a leading batch axis for batched ones)."""
+        return np.stack([s] if mode == "stretch" else [s, lam], axis=-1)
 
     def loads(self, times) -> Loads:
         """The loads at ``times`` within the interval: the protocol is linear there, so they are
@@ -223,7 +224,7 @@ class GrowthSystem:
     def rates(self, u, t, jac=False) -> Rates:
         """Rates at ``u`` with the equilibrium solved at ``t`` (the ODE ``du/dt = f(u, t)``)."""
         fl, load = self.equilibrium(u, t, "g" if jac else "y")
-        y = self.unknowns(fl, load.mode)
+        y = self.unknowns(fl.s, fl.lam, load.mode)
         out = self.evaluate(u[None], y[None], [t], jac=jac, fields=fl, loads=Loads.of([load])).take(0)
         h_inv = _inverse(out.h_y[None])[0]
         self._pred = (u.copy(), t, y, -h_inv @ out.h_u, -h_inv @ out.h_t)

@@ -463,8 +463,7 @@ class Model:
                 failed |= ~done & ~(np.isfinite(h).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
                 dx, dl = self._newton_step(h, J, fl.s, fl.P, loads.p_i)
                 rounding = (np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam)   # no correction left to make
-                balanced = (np.abs(h) <= tol * scale).all(axis=1) & self._settled(dx, dl, lam)
-                done |= ~failed & (balanced | rounding)
+                done |= ~failed & (self.converged(h, scale, dx, dl, lam, tol) | rounding)
                 if (done | failed).all():
                     break
                 step = np.minimum(1.0, np.minimum(0.5 / np.maximum(np.abs(dx), 1e-300),
@@ -537,11 +536,13 @@ class Model:
         return -(d * h[..., 0] - b * h[..., 1]) / det, -(a * h[..., 1] - c * h[..., 0]) / det
 
     @classmethod
-    def _settled(cls, dx, dl, lam):
-        """Newton's next correction is small: a residual within tolerance where the pressure-radius
-        curve is flat (next to a limit point, or on an asymptote above the largest reachable
-        pressure) does not pin the radius down, and is not taken for an equilibrium."""
-        return (np.abs(dx) <= cls.SETTLED) & (np.abs(dl) <= cls.SETTLED * lam)
+    def converged(cls, h, scale, dx, dl, lam, tol):
+        """Equilibrium reached, per state: the residual ``h`` within ``tol`` of its ``scale`` and Newton's
+        next correction ``(dx, dl)`` small. A residual within tolerance where the pressure-radius curve
+        is flat (next to a limit point, or on an asymptote above the largest reachable pressure) does
+        not pin the radius down, and is not taken for an equilibrium."""
+        return ((np.abs(h) <= tol * scale).all(axis=-1) & (np.abs(dx) <= cls.SETTLED)
+                & (np.abs(dl) <= cls.SETTLED * lam))
 
     @classmethod
     def equilibrium_tol(cls, rtol: float) -> float:
@@ -582,7 +583,7 @@ class Model:
             if not (math.isfinite(h.sum()) and math.isfinite(J.sum())):
                 return None
             dx, dl = (float(v) for v in self._newton_step(h, J, fl.s, np.asarray(fl.P), np.asarray(load.p_i)))
-            if np.all(np.abs(h) <= tol * scale) and self._settled(dx, dl, lam):
+            if self.converged(h, scale, dx, dl, lam, tol):
                 return fl
             if abs(dx) < 1e-15 and abs(dl) < 1e-15 * lam:       # no correction left to make
                 return fl

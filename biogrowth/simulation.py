@@ -188,9 +188,9 @@ class Simulation:
         arrays = {"g": g, "gdot": gdot, "r": r, "sigma_rr": sigma_rr, "sigma_tt": sigma_tt, "sigma_zz": sigma_zz,
                   "sigma_tz": shear, "p": p, "M": M}
         names = list(scalars) + list(arrays)
-        rows = zip(*scalars.values(), *arrays.values())      # a 2-D array iterates over its rows (one per state)
+        rows = zip(*scalars.values(), *arrays.values(), strict=True)   # a 2-D array iterates over its rows
         out = []
-        for k, (row, layer_row) in enumerate(zip(rows, zip(*layers.values()))):
+        for k, (row, layer_row) in enumerate(zip(rows, zip(*layers.values(), strict=True), strict=True)):
             values = dict(zip(names, row))
             thick = dict(zip(layers, layer_row))
             if not finite[k]:
@@ -215,12 +215,16 @@ class Simulation:
         return np.arange(self.variants) * n + n - 1
 
     def _record_equilibria(self, times, t_mid):
-        """Equilibria at ``times`` (one batched solve) with ``g`` as it is (no growth before onset)."""
+        """Equilibria at ``times`` (one batched solve) with ``g`` as it is (no growth before onset).
+
+        To the integration's residual, except where the last of them freezes the set point ``M_h`` or the
+        wall force: those hold for the rest of the run, so they are solved to rounding."""
         m, k = self.model, len(times)
         loads = self._loads(times, t_mid)
         g = np.repeat(self.u[:, m.dof], k, axis=0)
         laws, guess = self._laws(t_mid), self._tangent_guess(times, self._load_at(t_mid))
-        tol = m.equilibrium_tol(self.rtol)
+        frozen = {self.homeostatic_time, self.protocol.force_control_from}
+        tol = m.EQUILIBRIUM_TOL if times[-1] in frozen else m.equilibrium_tol(self.rtol)
         fl = m.solve_many(g, loads, laws, guess, tol=tol, fallback=False)
         if fl is None:                        # past a limit point? name the largest reachable pressure
             if self.variants == 1:
@@ -365,20 +369,18 @@ class Simulation:
         loads = system.loads([t])
         fl = m.solve_many(g, loads, system.growth, guess, tol=system.tol or m.EQUILIBRIUM_TOL,
                           time=np.full(self.variants, t))
-        return system.unknowns(fl, loads.mode)
+        return system.unknowns(fl.s, fl.lam, loads.mode)
 
     def _start(self, system):
         """The equilibrium unknowns at the start of a growth interval, and the rates there with their
         Jacobian: the last equilibrium is checked by one evaluation and solved afresh only if the event
         moved it (a law whose energy depends on the deformation changed, say); then the rates are None."""
-        g = self.u[:, self.model.dof]
-        system.check_growth(g, self.t)
+        system.check_growth(self.u[:, self.model.dof], self.t)
         s, lam = self.guess
-        y = np.stack([s] if system.loads([self.t]).mode == "stretch" else [s, lam], axis=-1)
+        y = system.unknowns(s, lam, system.loads([self.t]).mode)
         r = system.evaluate(self.u, y, [self.t], jac=True)
         dx, dl = Model._newton_step(r.h, r.h_y, s)
-        tol = system.tol or Model.EQUILIBRIUM_TOL
-        if (np.abs(r.h) <= tol * r.h_scale).all() and Model._settled(dx, dl, r.fields.lam).all():
+        if Model.converged(r.h, r.h_scale, dx, dl, r.fields.lam, system.tol or Model.EQUILIBRIUM_TOL).all():
             return y, r
         return self._unknowns(system, self.t, self.u, self.guess), None
 

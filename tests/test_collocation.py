@@ -41,7 +41,7 @@ def start(scene="media-hgo-kg0.001", nodes=8):
 def integrate(sim, t_end, **kw):
     system = sim._growth_system(t_end)
     fl, load = system.equilibrium(sim.u[0], sim.t)
-    col = Collocation(system, sim.t, sim.u, system.unknowns(fl, load.mode), sim.q, t_end, **kw)
+    col = Collocation(system, sim.t, sim.u, system.unknowns(fl.s, fl.lam, load.mode), sim.q, t_end, **kw)
     steps = []
     while col.status == "running":
         steps.append(col.step())
@@ -191,7 +191,7 @@ def test_a_step_that_starts_at_rest_converges_at_once():
     assert sim.model.n_dof == sim.model.grid.size          # no shared nodes: the dofs are the nodal g
     u = steady["g"]
     fl, load = system.equilibrium(u, 10.0)
-    col = Collocation(system, 10.0, u, system.unknowns(fl, load.mode), sim.q, 12.0, rtol=1e-6)
+    col = Collocation(system, 10.0, u, system.unknowns(fl.s, fl.lam, load.mode), sim.q, 12.0, rtol=1e-6)
     while col.status == "running":
         col.step()
     np.testing.assert_allclose(col.u[0], u, rtol=1e-9)

@@ -92,3 +92,38 @@ def test_energy_balance_with_an_invariant_dependent_growth_energy():
     sim, h = simulate(Artery([layer()]), paper_protocol(), T_ON + 0.05)
     assert np.all(h["g"][-1] > 1.0)
     assert_balance(h)
+
+
+class SteppedStiffeningGrowthEnergy(StiffeningGrowthEnergy):
+    """``kappa_0`` steps at ``t_step``: with ``a > 0`` the step changes the stress, so the equilibrium moves."""
+
+    law = "stepped-stiffening-test"
+
+    def __init__(self, kappa_0, a, t_step, kappa_after):
+        super().__init__(kappa_0, a)
+        self.t_step, self.kappa_after = float(t_step), float(kappa_after)
+
+    def breakpoints(self):
+        return [self.t_step]
+
+    def frozen(self, t):
+        return StiffeningGrowthEnergy(self.kappa_after if t >= self.t_step else self.kappa_0, self.a)
+
+
+def test_a_growth_interval_starts_from_an_equilibrium_of_its_own_laws():
+    """At an event the last equilibrium is checked with the new interval's laws (one evaluation) and
+    solved afresh only if the event moved it: a step of an invariant-dependent kappa_g moves it, a step
+    of a kappa_g that (nearly) does not enter the stress does not."""
+    t_step = T_ON + 0.3
+    for a, moved in ((2.0, True), (1e-12, False)):
+        energy = SteppedStiffeningGrowthEnergy(1.0, a, t_step, 0.05)
+        artery = Artery([Layer(0.71, 0.97, HGO(3.0, 2.36, 0.84, (29.0, -29.0)), energy, QuadraticDissipation(30.0))])
+        sim, _ = simulate(artery, paper_protocol(), t_step, rtol=1e-8, nodes=8)
+        system = sim._growth_system(T_ON + 0.6)            # the interval after the step
+        y, start = sim._start(system)
+        assert (start is None) == moved
+        r = system.evaluate(sim.u, y, [sim.t], complete=False)
+        assert np.all(np.abs(r.h) <= system.tol * r.h_scale), (a, r.h / r.h_scale)
+        if moved:                                          # the last equilibrium is not one of the new laws
+            old = system.evaluate(sim.u, np.stack([sim.guess[0], sim.guess[1]], axis=-1), [sim.t], complete=False)
+            assert np.any(np.abs(old.h) > system.tol * old.h_scale)

@@ -58,5 +58,8 @@ def test_paper_scene_protocol_freezes_the_wall_force_at_t_h():
     h = sim.run(10.5)
     before, after = h.t <= 5.0, h.t > 5.0
     assert np.all(h["lam"][before] == 1.0)
-    np.testing.assert_allclose(h["N"][after], h["N"][np.flatnonzero(before)[-1]], rtol=1e-9)
+    held = h["N"][np.flatnonzero(before)[-1]]
+    # held to the equilibrium residual of the run, relative to the scale the solver measures it by
+    scale = np.abs(held) + np.abs(h["N"][after]) + np.pi * h["r_i"][after] ** 2 * np.abs(h["p_i"][after])
+    assert np.all(np.abs(h["N"][after] - held) <= Model.equilibrium_tol(1e-6) * scale)
     assert np.ptp(h["lam"][after]) > 1e-3        # lam is free once the force is held

@@ -5,9 +5,10 @@ its own run to the time-integration tolerance; steady states (Newton, no steps) 
 A batch of identical variants is the single run to rounding: the batching itself adds nothing.
 (Rounding differs with the shapes of the batched products and is amplified by the conditioning
 of the stage systems -- cond(T) = 4e3 at 8 stages -- and by the step-size control, whose error
-estimate is a Legendre tail ~1e-9 of g: measured over 2-8 identical variants up to 1.2e-10 in
-the step times and 4e-11 in g; the bound is 1e-9, a thousandth of the tolerance 1e-6 at which a
-batching error would show.)
+estimate is a Legendre tail ~1e-9 of g: measured over 2-8 identical variants up to 1.6e-10 in
+the step times and 4e-11 in g at this test's rtol 1e-6 -- 6e-9 at rtol 1e-8, where the tail is
+smaller still, before and after the session-5 Newton --; the bound is 1e-9, a thousandth of the
+tolerance 1e-6 at which a batching error would show.)
 """
 from __future__ import annotations
 
