@@ -462,8 +462,7 @@ class Model:
                 h, J, _, _, scale = self.constraint(fl, loads)
                 failed |= ~done & ~(np.isfinite(h).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
                 dx, dl = self._newton_step(h, J, fl.s, fl.P, loads.p_i)
-                rounding = (np.abs(dx) < 1e-15) & (np.abs(dl) < 1e-15 * lam)   # no correction left to make
-                done |= ~failed & (self.converged(h, scale, dx, dl, lam, tol) | rounding)
+                done |= ~failed & self.converged(h, scale, dx, dl, lam, tol)
                 if (done | failed).all():
                     break
                 step = np.minimum(1.0, np.minimum(0.5 / np.maximum(np.abs(dx), 1e-300),
@@ -492,18 +491,9 @@ class Model:
         return self.fields(g, s, lam, growth, "equilibrium")
 
     def residual(self, fl: Fields, load: Load):
-        """Equilibrium residual ``h``, its Jacobian in the unknowns, and the natural scales."""
-        pscale = abs(load.p_i) + fl.P_scale
-        h1 = fl.P - load.p_i
-        if load.mode == "stretch":
-            return np.array([h1]), np.array([[fl.P_y[0]]]), np.array([pscale])
-        if load.mode == "force":
-            h2, J2 = fl.N - load.value, fl.N_y
-        else:                                    # closed ends: N = F + pi r_i^2 p_i
-            h2 = fl.N - np.pi * fl.s * load.p_i - load.value
-            J2 = fl.N_y - np.array([np.pi * load.p_i, 0.0])
-        nscale = abs(load.value) + abs(fl.N) + np.pi * fl.s * abs(load.p_i) + 1e-300
-        return np.array([h1, h2]), np.array([fl.P_y, J2]), np.array([pscale, nscale])
+        """:meth:`constraint` of one state: the residual ``h``, its Jacobian in the unknowns, the scales."""
+        h, J, _, _, scale = self.constraint(_batch(fl), Loads.of([load]))
+        return h[0], J[0], scale[0]
 
     #: relative residual to which equilibrium is solved (callers may pass a looser one)
     EQUILIBRIUM_TOL = 1e-13
@@ -538,11 +528,13 @@ class Model:
     @classmethod
     def converged(cls, h, scale, dx, dl, lam, tol):
         """Equilibrium reached, per state: the residual ``h`` within ``tol`` of its ``scale`` and Newton's
-        next correction ``(dx, dl)`` small. A residual within tolerance where the pressure-radius curve
-        is flat (next to a limit point, or on an asymptote above the largest reachable pressure) does
-        not pin the radius down, and is not taken for an equilibrium."""
-        return ((np.abs(h) <= tol * scale).all(axis=-1) & (np.abs(dx) <= cls.SETTLED)
-                & (np.abs(dl) <= cls.SETTLED * lam))
+        next correction ``(dx, dl)`` small -- or that correction at rounding (nothing left to improve).
+        A residual within tolerance where the pressure-radius curve is flat (next to a limit point, or
+        on an asymptote above the largest reachable pressure) does not pin the radius down, and is not
+        taken for an equilibrium."""
+        dx, dl = np.abs(dx), np.abs(dl)
+        balanced = (np.abs(h) <= tol * scale).all(axis=-1) & (dx <= cls.SETTLED) & (dl <= cls.SETTLED * lam)
+        return balanced | ((dx < 1e-15) & (dl < 1e-15 * lam))
 
     @classmethod
     def equilibrium_tol(cls, rtol: float) -> float:
@@ -584,8 +576,6 @@ class Model:
                 return None
             dx, dl = (float(v) for v in self._newton_step(h, J, fl.s, np.asarray(fl.P), np.asarray(load.p_i)))
             if self.converged(h, scale, dx, dl, lam, tol):
-                return fl
-            if abs(dx) < 1e-15 and abs(dl) < 1e-15 * lam:       # no correction left to make
                 return fl
             if not (math.isfinite(dx) and math.isfinite(dl)):
                 return None

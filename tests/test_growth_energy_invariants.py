@@ -125,5 +125,5 @@ def test_a_growth_interval_starts_from_an_equilibrium_of_its_own_laws():
         r = system.evaluate(sim.u, y, [sim.t], complete=False)
         assert np.all(np.abs(r.h) <= system.tol * r.h_scale), (a, r.h / r.h_scale)
         if moved:                                          # the last equilibrium is not one of the new laws
-            old = system.evaluate(sim.u, np.stack([sim.guess[0], sim.guess[1]], axis=-1), [sim.t], complete=False)
+            old = system.evaluate(sim.u, system.unknowns(*sim.guess, "force"), [sim.t], complete=False)
             assert np.any(np.abs(old.h) > system.tol * old.h_scale)
