@@ -62,7 +62,9 @@ class CylindricalInvariants:
         B[7, 9] = 0.5 * cg * (c1 * s2 + s1 * c2)
         self.coefficients = A
         self.shear_coefficients = B
+        self.mirror = bool(g2 == -g1)             # gamma2 = -gamma1: orthotropic for families alike
         self._shear_cols = np.flatnonzero(np.any(B != 0, axis=0))     # none without fibres
+        self.has_shear = len(self._shear_cols) > 0
         # only the invariants a law uses (rows ``used``) and the monomials they need are evaluated
         self.used = np.arange(9) if used is None else np.array(sorted(used), dtype=int)
         self.used_pairs = np.ix_(self.used, self.used)      # W_ij of the used rows: W_ij[used_pairs]
@@ -102,7 +104,7 @@ class CylindricalInvariants:
     def shear_stress(self, W_i, e):
         """Physical Cauchy shear ``sigma_tz = 2 l_t l_z sum_i W_i dI_i/dC_tz`` (MODEL.md §4)."""
         cols = self._shear_cols
-        if len(cols) == 0:                           # no fibre families: no invariant depends on C_tz
+        if not self.has_shear:                       # no fibre families: no invariant depends on C_tz
             return np.zeros(e.shape[1:])
         dI = self.shear_coefficients[:, cols] @ np.exp(2.0 * (MONOMIALS[cols] @ e))
         return 2.0 * np.exp(e[1] + e[2]) * np.einsum("in,in->n", W_i, dI)

@@ -223,6 +223,10 @@ class Model:
             layer.elastic.fiber_angles,
             None if layer.growth_energy.depends_on_invariants else layer.elastic.invariants_used)
             for layer in artery]
+        # per layer: is sigma_tz computed? It vanishes for mirror fibres whose families are alike (MODEL.md §4)
+        self.sheared = [kin.has_shear and not (kin.mirror and layer.elastic.families_alike
+                                               and not layer.growth_energy.depends_on_invariants)
+                        for kin, layer in zip(self.kinematics, artery)]
         # degrees of freedom of g: interface nodes share one when both sides have kappa_hat > 0
         dof, next_dof = np.empty(self.grid.size, dtype=int), 0
         for k, (layer, s) in enumerate(zip(artery, self.grid.slices)):
@@ -296,10 +300,14 @@ class Model:
         """Physical shear stress ``sigma_tz`` at every node (MODEL.md §4; output only); batched like ``fl``."""
         if np.ndim(fl.g) == 1:
             return self.shear(_batch(fl))[0]
+        out = np.zeros_like(fl.g)
+        if not any(self.sheared):
+            return out
         e = log_stretches(self.grid.R, fl.r, fl.lam[:, None], fl.g, self.omega2)
         B = fl.g.shape[0]
-        out = np.empty_like(fl.g)
-        for kin, s in zip(self.kinematics, self.grid.slices):
+        for kin, s, shear in zip(self.kinematics, self.grid.slices, self.sheared):
+            if not shear:
+                continue
             n = s.stop - s.start
             el = e[:, :, s].transpose(1, 0, 2).reshape(3, B * n)
             Wi = fl.local.Wi[:, :, s].transpose(1, 0, 2).reshape(9, B * n)

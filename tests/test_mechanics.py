@@ -245,6 +245,35 @@ def test_wall_force_equals_direct_quadrature_and_tractions(make, lam):
     np.testing.assert_allclose(fl.p, fl.local.sig[0] - fl.sigma_rr, rtol=1e-13, atol=1e-13 * p_i)
 
 
+def _shear_computed(model, fl):
+    """sigma_tz of every layer from the kinematics, never skipped."""
+    from biogrowth.kinematics import log_stretches
+    e = log_stretches(model.grid.R, fl.r, fl.lam, fl.g, model.omega2)
+    return np.concatenate([kin.shear_stress(fl.local.Wi[:, s], e[:, s])
+                           for kin, s in zip(model.kinematics, model.grid.slices)])
+
+
+@pytest.mark.parametrize("make, skipped", [(two_layer_eigen, True), (monoclinic_layer, False),
+                                           (lambda: Artery([Layer(RI, RO, HGO(3.0, 2.36, 0.84, (29.0, -40.0)),
+                                                                  QuadraticGrowthEnergy(1.0),
+                                                                  QuadraticDissipation(30.0))]), False)])
+def test_shear_stress_is_skipped_only_where_it_vanishes(make, skipped):
+    """sigma_tz is not computed for mirror fibres of a law whose families are alike (HGO at +-gamma,
+    MODEL.md §4): there the full computation gives zero to rounding; unequal angles or families
+    (a monoclinic law) are computed, and their shear is not small."""
+    artery = make()
+    m = Model(artery, 12)
+    fl = m.solve(wavy_g(m), Load(6.7, 0.0, "stretch", 1.1, 0.0), laws(artery), (RI ** 2, 1.0))
+    full, shear = _shear_computed(m, fl), m.shear(fl)
+    stress = np.abs(fl.local.tau).max()
+    assert (not any(m.sheared)) == skipped
+    if skipped:
+        assert np.all(shear == 0.0) and np.abs(full).max() <= 1e-14 * stress
+    else:
+        np.testing.assert_array_equal(shear, full)
+        assert np.abs(full).max() > 1e-3 * stress
+
+
 def test_force_and_closed_end_solutions_meet_their_axial_condition():
     artery = two_layer_eigen()
     m = Model(artery, 12)

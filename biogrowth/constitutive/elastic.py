@@ -43,6 +43,10 @@ class ElasticEnergy(Batchable, ABC):
     fiber_angles: tuple[float, float] | None = None
     #: scene-file name of the law (see :mod:`biogrowth.scene`)
     law: str = ""
+    #: True when the energy is unchanged if the two fibre families swap (``I4 <-> I6``, ``I5 <-> I7``):
+    #: with mirror fibres (``gamma2 = -gamma1``) the law is then orthotropic and ``sigma_tz`` vanishes
+    #: (MODEL.md §4), so the solver does not compute it (the contract test checks the swap)
+    families_alike: bool = False
 
     @abstractmethod
     def energy(self, I: np.ndarray) -> np.ndarray:
@@ -107,6 +111,10 @@ class ElasticSum(ElasticEnergy):
     @property
     def invariants_used(self):
         return tuple(sorted(set().union(*(t.invariants_used for t in self.terms))))
+
+    @property
+    def families_alike(self):
+        return all(t.families_alike for t in self.terms)
 
     def energy(self, I):
         return sum(t.energy(I) for t in self.terms)

@@ -19,6 +19,7 @@ class HGO(ElasticEnergy):
 
     law = "hgo"
     batch_parameters = ("mu", "k1", "k2")
+    families_alike = True                  # one k1, k2 for both families
 
     def __init__(self, mu: float, k1: float, k2: float, fiber_angles: tuple[float, float] = (29.0, -29.0),
                  tension_only: bool = False):

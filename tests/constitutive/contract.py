@@ -275,6 +275,15 @@ def invariants_after_regrowth(inv, e, g):
     return lambda gp: inv.invariants(tile_like(e, gp) - np.log(gp[0] / tile_like(g, gp)))
 
 
+def check_families_alike(law, I):
+    """``W`` unchanged and ``W_i`` swapped when the fibre families swap (``I4 <-> I6``, ``I5 <-> I7``)."""
+    swap = [0, 1, 2, 5, 6, 3, 4, 7, 8]
+    W, Wi = law.energy(I), law.gradient(I)
+    scale = np.abs(W) + np.abs(Wi * I).sum(axis=0)
+    assert_rounding_close(law.energy(I[swap]), W, scale, "W after swapping the fibre families")
+    assert_rounding_close(law.gradient(I[swap]), Wi[swap], np.abs(Wi).max(axis=0), "W_i after the swap")
+
+
 def check_dI_dg_fixed_F(inv, e, g):
     """``dI_dg_fixed_F`` (the paper's frak I) against an independent FD in g at fixed F."""
     _, G, _ = inv.evaluate(e, second=False)
@@ -466,6 +475,15 @@ class ElasticEnergyContract(LawContract):
         e = self.strains(data, law)
         assume(e is not None)
         check_stress_hessian(law, e)
+
+    @contract()
+    def contract_families_alike(self, data):
+        """A law that declares ``families_alike`` is unchanged when the two fibre families swap
+        (``I4 <-> I6``, ``I5 <-> I7``), its gradient swapped with them (what makes sigma_tz vanish for
+        mirror fibres, MODEL.md §4, which the solver then skips)."""
+        law = self.make_law(data)
+        if law.families_alike:
+            check_families_alike(law, kinematics_for(law).invariants(data.draw(compressible_log_stretches())))
 
     @contract()
     def contract_driving_force_identity(self, data):

@@ -102,6 +102,26 @@ def test_reference_state_checks_fail_when_they_should():
         c.check_zero_at_identity(NotZeroAtIdentity(1.0))
 
 
+class HGOStifferSecondFamily(HGO):
+    """Still claims families_alike, but the second family is 1e-4 stiffer."""
+    def energy(self, I):
+        return super().energy(I) + 1e-4 * self._fibre(I[5])[0]
+
+    def gradient(self, I):
+        W = super().gradient(I)
+        W[5] *= 1 + 1e-4
+        return W
+
+
+def test_families_alike_is_checked():
+    """A law whose families differ by 1e-4 fails the swap check; the genuine HGO passes it."""
+    law = HGOStifferSecondFamily(3.0, 2.36, 0.84, (29.0, -40.0))
+    with pytest.raises(AssertionError, match="swap"):
+        c.check_families_alike(law, invariants(law))
+    c.check_families_alike(hgo(), invariants(hgo()))
+    c.check_families_alike(hgo() + NeoHookean(1.0), invariants(hgo()))
+
+
 def test_wrong_kinematics_is_caught(monkeypatch):
     """A 1e-4 error in dI4/de (G), in the stress Hessian assembly or in dI/dg is caught."""
     law = HGO(3.0, 2.36, 0.84, (29.0, -40.0)) + NeoHookean(1.0)
