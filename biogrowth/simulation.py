@@ -173,16 +173,16 @@ class Simulation:
         g, gdot, r = fl.g.copy(), np.array(gdot), r.copy()
         sigma_tt, sigma_zz = fl.sigma_rr + loc.tau[:, 0], fl.sigma_rr + loc.tau[:, 1]
         sigma_rr, p, M = fl.sigma_rr.copy(), fl.p.copy(), fl.M.copy()
-        finite = np.isfinite(np.sum(r, 1) + fl.sigma_rr.sum(1) + loc.tau.sum((1, 2)) + shear.sum(1) + fl.p.sum(1)
-                             + fl.M.sum(1) + gdot.sum(1) + fl.g.sum(1) + fl.N + fl.lam + np.asarray(energy)
-                             + np.sum(book, 1))
-        # the scalars of every state as Python floats in one conversion per quantity
-        t_all = np.tile(np.asarray(times, dtype=float), len(g) // len(times))
-        scalars = {"t": t_all, "p_i": loads.p_i, "r_i": r[:, 0], "r_o": r[:, -1], "lam": fl.lam, "N": fl.N,
-                   "thickness": r[:, -1] - r[:, 0], "energy": np.asarray(energy, dtype=float)}
-        scalars.update(zip(BOOK_NAMES, np.asarray(book, dtype=float).T))
-        scalars = {k: (v if np.shape(v) == t_all.shape else np.broadcast_to(v, t_all.shape)).tolist()
-                   for k, v in scalars.items()}
+        B = len(g)
+        # the scalars of every state, one row per quantity, as Python floats in one conversion
+        t_all = np.broadcast_to(np.asarray(times, dtype=float), (B // len(times), len(times))).ravel()
+        scalars = np.empty((8 + N_BOOK, B))
+        scalars[:8] = t_all, loads.p_i, r[:, 0], r[:, -1], fl.lam, fl.N, r[:, -1] - r[:, 0], energy
+        scalars[8:] = np.asarray(book, dtype=float).T
+        finite = np.isfinite(np.concatenate([scalars.T, g, gdot, r, sigma_rr, loc.tau.reshape(B, -1), shear, p, M],
+                                            axis=1)).all(axis=1)
+        scalars = dict(zip(("t", "p_i", "r_i", "r_o", "lam", "N", "thickness", "energy") + BOOK_NAMES,
+                           scalars.tolist(), strict=True))
         layers = {layer.name: (r[:, sl.stop - 1] - r[:, sl.start]).tolist()
                   for layer, sl in zip(self.artery, m.grid.slices)}
         arrays = {"g": g, "gdot": gdot, "r": r, "sigma_rr": sigma_rr, "sigma_tt": sigma_tt, "sigma_zz": sigma_zz,
