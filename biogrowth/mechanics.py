@@ -75,6 +75,12 @@ class Loads:
         return Load(float(self.p_i[k]), float(self.dp_i[k]), self.mode, float(self.value[k]), float(self.rate[k]))
 
 
+def _to_states(x, B):
+    """A layer's ``(..., B n)`` point array as ``(B, ..., n)`` (a view)."""
+    lead = x.ndim - 1
+    return x.reshape(x.shape[:-1] + (B, -1)).transpose((lead,) + tuple(range(lead)) + (lead + 1,))
+
+
 def _take(obj, k):
     """Batch element ``k`` of a batched dataclass: every array is indexed on its first (batch) axis."""
     out = {}
@@ -252,48 +258,39 @@ class Model:
         """
         B, N = g.shape
         per_variant = B // self.variants          # states of each variant in the batch
-        W, M_el, psi_g = np.empty((B, N)), np.empty((B, N)), np.empty((B, N))
-        sig = np.empty((B, 3, N))
-        Wi_all = np.empty((B, 9, N))
-        if second:
-            dtau = np.empty((B, 2, 2, N))
-            tau_g, psi_ge, psi_gg = np.zeros((B, 2, N)), np.zeros((B, 2, N)), np.empty((B, N))
+        parts = []
         for elastic, kin, gl, s in zip(self.elastic, self.kinematics, growth, self.grid.slices):
             n = s.stop - s.start
             elastic, gl = expand(elastic, per_variant * n), expand(gl, per_variant * n)
-
-            def back(x):                                 # (..., B n) -> (B, ..., n)
-                lead = x.ndim - 1
-                return x.reshape(x.shape[:-1] + (B, n)).transpose((lead,) + tuple(range(lead)) + (lead + 1,))
-
             el = e[:, :, s].transpose(1, 0, 2).reshape(3, B * n)
             gs = g[:, s].reshape(B * n)
             I, G, H = kin.evaluate(el, second)
             used = kin.used                              # the solver contracts over these rows only
             We, Wi, Wij = elastic.derivatives(I, second)
-            W[:, s] = back(We + gl.energy(gs, I))
             if gl.depends_on_invariants:
                 Wi = Wi + gl.dI(gs, I)
-            Wi_all[:, :, s] = back(Wi)
             Wu = Wi[used]
-            sig[:, :, s] = back(principal_stress(Wu, G))
-            # the definition (MODEL.md §6), not its identity tr(sigma_bar)/g, which the tests check
-            M_el[:, s] = back(-np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs)))
-            psi_g[:, s] = back(gl.dg(gs, I))
+            part = {"W": We + gl.energy(gs, I), "Wi": Wi, "sig": principal_stress(Wu, G),
+                    # the definition (MODEL.md §6), not its identity tr(sigma_bar)/g, which the tests check
+                    "M_el": -np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs)), "psi_g": gl.dg(gs, I)}
             if second:
                 if gl.depends_on_invariants:
                     Wij = Wij + gl.dIdI(gs, I)
                     dg_sig = principal_stress(gl.dgdI(gs, I)[used], G)   # d sigma_bar / dg at fixed e
-                    tau_g[:, :, s] = back(dg_sig[1:] - dg_sig[0])          # d tau / dg
-                    psi_ge[:, :, s] = back(dg_sig[1:] - dg_sig[0])         # reduced d(dpsi/dg)/de
+                    part["tau_g"] = part["psi_ge"] = dg_sig[1:] - dg_sig[0]  # d tau / dg, reduced d(dpsi/dg)/de
+                else:
+                    part["tau_g"] = part["psi_ge"] = np.zeros((2, B * n))
                 S = stress_hessian(Wu, Wij[kin.used_pairs], G, H)
                 # reduced Hessian (e_r = -e_t - e_z): d tau_a / d e_b = S_ab - S_ar - S_rb + S_rr
-                dtau[:, :, :, s] = back(S[1:, 1:] - S[1:, :1] - S[:1, 1:] + S[:1, :1])
-                psi_gg[:, s] = back(gl.dgdg(gs, I))
-        loc = Local(W=W, sig=sig, M_el=M_el, psi_g=psi_g, Wi=Wi_all)
-        loc.tau = sig[:, 1:] - sig[:, :1]
-        if second:
-            loc.dtau, loc.tau_g, loc.psi_ge, loc.psi_gg = dtau, tau_g, psi_ge, psi_gg
+                part["dtau"] = S[1:, 1:] - S[1:, :1] - S[:1, 1:] + S[:1, :1]
+                part["psi_gg"] = gl.dgdg(gs, I)
+            parts.append({k: _to_states(v, B) for k, v in part.items()})
+        if len(parts) == 1:
+            out = parts[0]
+        else:                                            # the layers side by side along the nodes
+            out = {k: np.concatenate([p[k] for p in parts], axis=-1) for k in parts[0]}
+        loc = Local(**out)
+        loc.tau = loc.sig[:, 1:] - loc.sig[:, :1]
         return loc
 
     def shear(self, fl) -> np.ndarray:
