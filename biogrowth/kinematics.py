@@ -71,13 +71,13 @@ class CylindricalInvariants:
         self._cols = np.flatnonzero(np.any(A[self.used] != 0, axis=0))
         Au = A[np.ix_(self.used, self._cols)]
         Mu = MONOMIALS[self._cols]
-        self._Au = Au
-        self._Mu = Mu
+        self._Mu2 = 2.0 * Mu                     # m = exp(2 alpha . e) = exp(Mu2 @ e)
         A1 = Au[:, :, None] * (2 * Mu)[None]                                            # (k,m,3)
         A2 = Au[:, :, None, None] * (4 * Mu[:, :, None] * Mu[:, None, :])[None]         # (k,m,3,3)
-        # as matrices acting on the monomials: G = (A1 m), H = (A2 m), one matmul each
-        self._G = np.ascontiguousarray(A1.transpose(0, 2, 1).reshape(-1, len(self._cols)))
-        self._H = np.ascontiguousarray(A2.transpose(0, 2, 3, 1).reshape(-1, len(self._cols)))
+        # as matrices acting on the monomials, I = Au m, G = A1 m, H = A2 m: rows stacked, one matmul
+        self._IGH = np.vstack([Au, A1.transpose(0, 2, 1).reshape(-1, len(self._cols)),
+                               A2.transpose(0, 2, 3, 1).reshape(-1, len(self._cols))])
+        self._IG = self._IGH[:4 * len(self.used)]             # without H
 
     @staticmethod
     def monomials(e):
@@ -93,12 +93,12 @@ class CylindricalInvariants:
         Rows of ``I`` outside ``used`` are NaN, so a law that reads an invariant it did not
         declare fails loudly instead of silently.
         """
-        m = np.exp(2.0 * (self._Mu @ e))
         n, k = e.shape[1], len(self.used)
+        out = (self._IGH if second else self._IG) @ np.exp(self._Mu2 @ e)
         I = np.full((9, n), np.nan)
-        I[self.used] = self._Au @ m
-        G = (self._G @ m).reshape(k, 3, n)
-        H = (self._H @ m).reshape(k, 3, 3, n) if second else None
+        I[self.used] = out[:k]
+        G = out[k:4 * k].reshape(k, 3, n)
+        H = out[4 * k:].reshape(k, 3, 3, n) if second else None
         return I, G, H
 
     def shear_stress(self, W_i, e):

@@ -129,8 +129,10 @@ def test_wrong_kinematics_is_caught(monkeypatch):
     class BadG(CylindricalInvariants):
         def __init__(self, angles=None):
             super().__init__(angles)
-            self._G = self._G.copy()
-            self._G[9:12] *= 1 + 1e-4          # dI4/de: rows 3 i + a, i = 3 (I4)
+            k = len(self.used)                 # the rows of I, then of G (3 i + a), then of H
+            self._IGH = self._IGH.copy()
+            self._IGH[k + 9:k + 12] *= 1 + 1e-4     # dI4/de: G rows 3 i + a, i = 3 (I4)
+            self._IG = self._IGH[:4 * k]
 
     monkeypatch.setattr(c, "CylindricalInvariants", BadG)
     with pytest.raises(AssertionError, match="sigma_bar"):
