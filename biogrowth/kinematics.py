@@ -74,10 +74,15 @@ class CylindricalInvariants:
         self._Mu2 = 2.0 * Mu                     # m = exp(2 alpha . e) = exp(Mu2 @ e)
         A1 = Au[:, :, None] * (2 * Mu)[None]                                            # (k,m,3)
         A2 = Au[:, :, None, None] * (4 * Mu[:, :, None] * Mu[:, None, :])[None]         # (k,m,3,3)
+        # along the incompressible directions (e_r = -e_t - e_z): exponents alpha_a - alpha_r, a = t, z
+        Mr = Mu[:, 1:] - Mu[:, :1]
+        A1r = Au[:, :, None] * (2 * Mr)[None]                                           # (k,m,2)
+        A2r = Au[:, :, None, None] * (4 * Mr[:, :, None] * Mr[:, None, :])[None]        # (k,m,2,2)
         # as matrices acting on the monomials, I = Au m, G = A1 m, H = A2 m: rows stacked, one matmul
-        self._IGH = np.vstack([Au, A1.transpose(0, 2, 1).reshape(-1, len(self._cols)),
-                               A2.transpose(0, 2, 3, 1).reshape(-1, len(self._cols))])
+        rows = lambda a: a.reshape(a.shape[0], a.shape[1], -1).transpose(0, 2, 1).reshape(-1, len(self._cols))
+        self._IGH = np.vstack([Au, rows(A1), rows(A2)])
         self._IG = self._IGH[:4 * len(self.used)]             # without H
+        self._IGr = np.vstack([Au, rows(A1), rows(A1r), rows(A2r)])
 
     @staticmethod
     def monomials(e):
@@ -101,6 +106,16 @@ class CylindricalInvariants:
         H = out[4 * k:].reshape(k, 3, 3, n) if second else None
         return I, G, H
 
+    def reduced(self, e):
+        """``I``, ``dI/de`` as :meth:`evaluate`, and the first and second derivatives along the
+        incompressible directions ``e_r = -e_t - e_z``: ``dI/de_a - dI/de_r`` ``(k,2,n)`` and
+        ``d2I/de_a de_b`` there ``(k,2,2,n)``, ``a, b in (t, z)`` (what the reduced stress Hessian needs)."""
+        n, k = e.shape[1], len(self.used)
+        out = self._IGr @ np.exp(self._Mu2 @ e)
+        I = np.full((9, n), np.nan)
+        I[self.used] = out[:k]
+        return I, out[k:4 * k].reshape(k, 3, n), out[4 * k:6 * k].reshape(k, 2, n), out[6 * k:].reshape(k, 2, 2, n)
+
     def shear_stress(self, W_i, e):
         """Physical Cauchy shear ``sigma_tz = 2 l_t l_z sum_i W_i dI_i/dC_tz`` (MODEL.md §4)."""
         cols = self._shear_cols
@@ -121,6 +136,8 @@ def principal_stress(W_i, G):
 
 
 def stress_hessian(W_i, W_ij, G, H):
-    """``d sigma_bar_aa / d e_b = sum_ij W_ij G_ia G_jb + sum_i W_i H_iab``, shape ``(3,3,n)``."""
+    """``d sigma_bar_aa / d e_b = sum_ij W_ij G_ia G_jb + sum_i W_i H_iab``, shape ``(3,3,n)``; with the
+    derivatives of :meth:`CylindricalInvariants.reduced` ``d tau_a / d e_b`` along ``e_r = -e_t - e_z``
+    (``tau_a = sigma_bar_aa - sigma_bar_rr``), ``(2,2,n)``."""
     WG = np.einsum("ijn,jbn->ibn", W_ij, G)
     return np.einsum("ian,ibn->abn", G, WG) + np.einsum("in,iabn->abn", W_i, H)

@@ -264,7 +264,7 @@ class Model:
             elastic, gl = expand(elastic, per_variant * n), expand(gl, per_variant * n)
             el = e[:, :, s].transpose(1, 0, 2).reshape(3, B * n)
             gs = g[:, s].reshape(B * n)
-            I, G, H = kin.evaluate(el, second)
+            I, G, Gr, Hr = kin.reduced(el) if second else kin.evaluate(el, False) + (None,)
             used = kin.used                              # the solver contracts over these rows only
             We, Wi, Wij = elastic.derivatives(I, second)
             if gl.depends_on_invariants:
@@ -280,9 +280,9 @@ class Model:
                     part["tau_g"] = part["psi_ge"] = dg_sig[1:] - dg_sig[0]  # d tau / dg, reduced d(dpsi/dg)/de
                 else:
                     part["tau_g"] = part["psi_ge"] = np.zeros((2, B * n))
-                S = stress_hessian(Wu, Wij[kin.used_pairs], G, H)
-                # reduced Hessian (e_r = -e_t - e_z): d tau_a / d e_b = S_ab - S_ar - S_rb + S_rr
-                part["dtau"] = S[1:, 1:] - S[1:, :1] - S[:1, 1:] + S[:1, :1]
+                # d tau_a / d e_b along e_r = -e_t - e_z (tau_a = sigma_bar_aa - sigma_bar_rr): the stress
+                # Hessian in the reduced directions
+                part["dtau"] = stress_hessian(Wu, Wij[kin.used_pairs], Gr, Hr)
                 part["psi_gg"] = gl.dgdg(gs, I)
             parts.append({k: _to_states(v, B) for k, v in part.items()})
         if len(parts) == 1:

@@ -17,7 +17,7 @@ from biogrowth.kinematics import (CylindricalInvariants, dI_dg_fixed_F, log_stre
 from constitutive.contract import (CONTRACT_SETTINGS, EPS, assert_matches_fd,
                                    assert_rounding_close, central_difference,
                                    check_dI_dg_fixed_F, compressible_log_stretches, fibre_angles,
-                                   growth_factors, incompressible_log_stretches)
+                                   growth_factors, incompressible_log_stretches, tile_like)
 
 
 def fibres(angles):
@@ -121,6 +121,29 @@ def test_first_and_second_derivatives(e, angles):
         assert_matches_fd(H[:, :, a], fd, allowed, f"d2I/de de_{'rtz'[a]}")
     assert_rounding_close(H, np.swapaxes(H, 1, 2), np.max(np.abs(H), axis=(1, 2), keepdims=True),
                           "d2I/de2 symmetry")
+
+
+@CONTRACT_SETTINGS
+@given(e=compressible_log_stretches(), angles=fibre_angles(), law_rows=st.booleans())
+def test_derivatives_along_the_incompressible_directions(e, angles, law_rows):
+    """``reduced``: derivatives in (e_t, e_z) with e_r = c - e_t - e_z, by finite differences, and
+    the same I, dI/de as ``evaluate`` (also for the rows of one law only)."""
+    inv = CylindricalInvariants(angles, (0, 3, 5) if law_rows else None)
+    I, G, Gr, Hr = inv.reduced(e)
+    I0, G0, _ = inv.evaluate(e)
+    np.testing.assert_array_equal(I, I0)
+    np.testing.assert_array_equal(G, G0)
+    c = e.sum(axis=0)
+
+    def along(x, what):                     # x = (e_t, e_z); e_r follows
+        full = np.stack([tile_like(c, x) - x[0] - x[1], x[0], x[1]])
+        I_, G_, Gr_, _ = inv.reduced(full)
+        return I_[inv.used] if what == "I" else Gr_
+    for a in range(2):
+        fd, allowed = central_difference(lambda x: along(x, "I"), e[1:], a)
+        assert_matches_fd(Gr[:, a], fd, allowed, f"dI/de_{'tz'[a]} along e_r = c - e_t - e_z")
+        fd, allowed = central_difference(lambda x: along(x, "G"), e[1:], a)
+        assert_matches_fd(Hr[:, :, a], fd, allowed, f"d2I/de de_{'tz'[a]} along e_r = c - e_t - e_z")
 
 
 @CONTRACT_SETTINGS
