@@ -283,13 +283,13 @@ class GrowthSystem:
         r.sdot = ydot[:, 0]
         r.lamdot = loads.rate if loads.mode == "stretch" else ydot[:, 1]
         W = fl.local.W + self._gradient(g, False)[2]
-        r.book = np.stack([
-            np.pi * fl.lam * loads.p_i * r.sdot + fl.N * r.lamdot,
-            TWO_PI * np.einsum("bn,bn->b", omega, phi1 * gdot),
-            TWO_PI * np.einsum("bn,bn->b", omega, -self.per_state(self.M_h, len(g)) * gdot),
-            TWO_PI * np.einsum("bn,bn->b", omega, 3.0 * gdot / g * W),
-        ], axis=-1)
-        r.energy = TWO_PI * np.einsum("bn,bn->b", omega, W)
+        # dissipation, configurational work, energy of the supplied mass, stored energy: Int (...) dv
+        density = np.stack([phi1 * gdot, -self.per_state(self.M_h, len(g)) * gdot, 3.0 * gdot / g * W, W])
+        rates = TWO_PI * np.einsum("bn,kbn->bk", omega, density)
+        r.book = np.empty((len(g), N_BOOK))
+        r.book[:, 0] = np.pi * fl.lam * loads.p_i * r.sdot + fl.N * r.lamdot     # external work
+        r.book[:, 1:] = rates[:, :3]
+        r.energy = rates[:, 3]
         return r
 
     def fun(self, t, y):

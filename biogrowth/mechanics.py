@@ -519,7 +519,7 @@ class Model:
         """
         if P is not None:
             over = (P > p_i) & (p_i > 0)
-            if np.any(over):
+            if over.any():
                 safe_P, safe_p = np.where(over, P, 1.0), np.where(over, p_i, 1.0)
                 h, J = h.copy(), J.copy()
                 h[..., 0] = np.where(over, np.log(safe_P / safe_p), h[..., 0])
