@@ -72,21 +72,27 @@ def radau_iia(s: int):
 def eigen(s: int):
     """``A = T diag(mu) T^-1`` for the ``s``-stage Radau IIA matrix, one eigenvalue per conjugate pair.
 
-    The eigenvalues are distinct: one real for odd ``s``, the rest complex-conjugate pairs. For a
-    real right-hand side the projector ``T[:, k] Tinv[k]`` of the pair member with ``Im mu < 0`` is
-    the conjugate of its partner's, so only ``mu`` with ``Im mu >= 0`` are returned, with the
-    columns of ``T`` of a pair doubled: ``T diag(mu) T^-1 x = Re(T_r diag(mu_r) Tinv_r x)``.
-    ``T`` is well enough conditioned (3 at s = 2, 330 at s = 6, 4e3 at s = 8, 5.5e4 at s = 10)
-    for the Newton matrix, which need only be approximate."""
+    The eigenvalues are distinct: one real for odd ``s``, the rest complex-conjugate pairs. Only
+    ``mu`` with ``Im mu >= 0`` are returned. With ``t = p + i q`` the eigenvector of such a pair,
+    ``A`` maps ``alpha p + beta q`` to the combination whose coordinate ``alpha - i beta`` is
+    ``mu (alpha - i beta)``: so a real vector's coordinates are read off the inverse of the *real*
+    basis ``(p, q, ...)`` -- ``Tinv[k] = R[2k] - i R[2k+1]`` -- and ``T diag(mu) T^-1 x =
+    Re(T_r diag(mu_r) Tinv_r x)``. (The complex inverse of ``T`` with the partners' projectors
+    folded together loses the cancellation of their imaginary parts: 1e-8 relative at 12 stages.)
+    ``T`` is well enough conditioned (3 at s = 2, 330 at s = 6, 4e3 at s = 8, 7e5 at s = 12, 1e7 at
+    s = 14) for the Newton matrix, which need only be approximate."""
     mu, T = np.linalg.eig(radau_iia(s)[1])
-    Tinv = np.linalg.inv(T)
     real = np.abs(mu.imag) <= 1e-12 * np.abs(mu)
     keep = real | (mu.imag > 0)
     if keep.sum() != (s + 1) // 2 or real.sum() != s % 2:
         raise ArithmeticError(f"the {s}-stage Radau matrix should have {s // 2} conjugate pairs of eigenvalues "
                               f"and {s % 2} real one; got {mu}")
-    T = T[:, keep] * np.where(real[keep], 1.0, 2.0)
-    mu, Tinv = np.where(real, mu.real, mu)[keep], Tinv[keep]
+    T, real = T[:, keep], real[keep]
+    basis = [part for t, r in zip(T.T, real) for part in ((t.real,) if r else (t.real, t.imag))]
+    R = iter(np.linalg.inv(np.column_stack(basis)))
+    Tinv = np.array([next(R) + 0j if r else next(R) - 1j * next(R) for r in real])
+    T = np.where(real, T.real, T)
+    mu = np.where(real, mu[keep].real, mu[keep])
     for a in (mu, T, Tinv):
         a.setflags(write=False)
     return mu, T, Tinv

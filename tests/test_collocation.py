@@ -11,7 +11,7 @@ from biogrowth.scene import load_scene
 T0, T1 = 10.5, 12.5          # past the fast initial layer of the transient (onset at 10): the smooth regime
 
 
-@pytest.mark.parametrize("s", range(1, 11))
+@pytest.mark.parametrize("s", range(1, 15))
 def test_radau_iia_coefficients_meet_the_order_conditions(s):
     """Stage order s (A integrates degree s-1 exactly), quadrature order 2s-1 (b = last row of A),
     c_s = 1, and the Legendre transform inverts the interpolation."""
@@ -22,7 +22,8 @@ def test_radau_iia_coefficients_meet_the_order_conditions(s):
     b = A[-1]
     for k in range(2 * s - 1):
         assert abs(b @ c ** k - 1 / (k + 1)) < 1e-13, k
-    assert abs(b @ c ** (2 * s - 1) - 1 / (2 * s)) > 1e-12          # and no more than 2s - 1 (>= 5.9e-12 at s = 10)
+    if s <= 10:     # and no more than 2s - 1 (5.9e-12 at s = 10; 2.3e-14 at 12, below what rounding resolves)
+        assert abs(b @ c ** (2 * s - 1) - 1 / (2 * s)) > 1e-12
     nodes = np.concatenate([[0.0], c])
     x = np.linspace(0, 1, 7)
     values = np.cos(3 * nodes)
@@ -60,7 +61,7 @@ def reference(onset):
 
 
 
-@pytest.mark.parametrize("s", range(1, 11))
+@pytest.mark.parametrize("s", range(1, 17))
 def test_stage_systems_through_half_the_eigenvalues_match_the_dense_solve(s):
     """``(I - h A (x) J)^-1 rhs`` from one inverse per conjugate pair of eigenvalues of A equals the
     dense solve of the ``s n`` system, to rounding amplified by the conditioning of the eigenvectors."""
