@@ -284,17 +284,20 @@ class Collocation:
                 break
         return None, self.NO_CONVERGENCE
 
-    def error(self, U):
-        """Estimated error of the step's polynomial, relative to the tolerance (max over the dofs).
+    def error(self, Z):
+        """Estimated error of the step's polynomial through ``u0`` and ``u0 + Z``, relative to the
+        tolerance (max over the dofs).
 
         The Legendre coefficients ``a_k`` of the polynomial decay geometrically when the step
         resolves the solution; the error of the degree-``s`` polynomial is then about the next
         one: the envelope ``max(|a_s|, |a_{s-1}| rho)`` times the decay rate per degree
         ``rho = sqrt(max(|a_s|, |a_{s-1}|) / max(|a_{s-2}|, |a_{s-3}|))`` (from pairs, so that
         odd/even alternation does not fool it), capped at one. The estimate scales like
-        ``h^(s+1)`` (the controller's exponent). With fewer than four stages: ``|a_s|``.
+        ``h^(s+1)`` (the controller's exponent). With fewer than four stages: ``|a_s|``. The
+        coefficients (``k >= 1``; a constant has none) come from the increments ``Z``, not from
+        ``u0 + Z``: the top ones are many digits below ``u``, and would carry its rounding.
         """
-        a = np.abs(np.einsum("kj,vjn->kvn", self.legendre, np.concatenate([self.u[:, None, :], U], axis=1)))
+        a = np.abs(np.einsum("kj,vjn->kvn", self.legendre[:, 1:], Z))
         s = self.stages
         if s < 4:                                  # too few coefficients for a rate: |a_s| (conservative)
             est = a[s]
@@ -302,7 +305,7 @@ class Collocation:
             rho = np.sqrt(np.maximum(a[s], a[s - 1]) / np.maximum(np.maximum(a[s - 2], a[s - 3]), 1e-300))
             rho = np.minimum(rho, 1.0)
             est = np.maximum(a[s], a[s - 1] * rho) * rho
-        return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(U[:, -1])))))
+        return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(self.u + Z[:, -1])))))
 
     def step(self) -> Step:
         """Take one accepted step (shrinking it until Newton converges and the error is below ``rtol``)."""
@@ -338,7 +341,7 @@ class Collocation:
                 continue
             Z, Y, r, loads, J_end = out
             U = self.u[:, None, :] + Z
-            err = 0.0 if self.fixed_step is not None else self.error(U)
+            err = 0.0 if self.fixed_step is not None else self.error(Z)
             factor = 4.0 if err == 0 else min(4.0, max(0.2, 0.9 * err ** (-1.0 / (self.stages + 1))))
             if err > 1.0:
                 self.rejected += 1
