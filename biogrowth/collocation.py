@@ -110,25 +110,28 @@ def stage_solve(inverses, rhs):
     return (T @ _matvec(inverses, Tinv @ rhs)).real
 
 
-def default_stages(rtol: float, points: int = 1) -> int:
-    """Stages for a tolerance and the size of an evaluation (``points`` = variants x dofs per stage).
+def default_stages(rtol: float, points: int = 1, coupled: bool = False) -> int:
+    """Stages for a tolerance, the size of an evaluation (``points`` = variants x dofs per stage) and
+    whether the gradient term couples the nodes (``coupled``).
 
     An evaluation serves all stages at once. While it is small (``points <= 64``: a single run of
-    the paper scenes) it costs about the same for 4 or 10 stages (the per-call work, not the
-    per-node work, dominates), so more stages buy longer steps almost for free: 8 down to rtol
-    1e-8, then one per digit up to 10. Measured against 4, 6, 7 stages at rtol 1e-4, 1e-6, 1e-8
-    (one core, medians of 7): 0.77-0.82x, 0.87x, 0.92x of the time on media-hgo-kg0.001 (8 and
-    12 nodes), 0.89x, 0.85x, 0.94x on fig6-two-layers (12 nodes), 0.80x, 0.84x, 0.95x on
-    fig7-gradient (24 nodes), but 1.13x there at 12 nodes and 1e-6; 10 stages at 1e-10 0.92x of
-    9; the fastest of the 4-11 stages tried was within 10 % of this choice in all but that case.
-    A larger evaluation (a batch of variants) costs in proportion to its stages, and the order
-    ``2s - 1`` grows with the digits asked for instead: 4, 6, 7, 9 stages at 1e-4, 1e-6, 1e-8,
-    1e-10. Measured on batches of media-hgo-kg0.001 variants (12 nodes, rtol 1e-6, per variant):
-    6 stages against 8 took 0.99x at 4 variants (48 points), 0.92x at 16, 0.92x at 40, 0.88x at 100.
+    the paper scenes) it costs about the same for 4 or 16 stages (the per-call work, not the
+    per-node work, dominates), so more stages buy longer steps almost for free. Without the
+    gradient term the growth Jacobian is local and its stage systems small: 12 stages (order 23).
+    Measured against 8 (the previous rule) on 4 scenes x 2 node counts (8, 12) at each rtol, one
+    core, medians of 5: 0.92x, 0.92x, 0.94x of the time at rtol 1e-4, 1e-6, 1e-8 (worst 1.06x,
+    0.98x, 1.01x; 11, 13, 14 stages alike within 5 %, 10 and 16 less good), errors alike; 0.97x of
+    10 stages at 1e-10. With the gradient term (fig7-gradient, 12 and 24 nodes) more stages cost
+    more than they save -- 12 took 0.99-1.59x of 8 -- and the rule stays: 8 down to rtol 1e-8, then
+    one per digit up to 10. A larger evaluation (a batch of variants) costs in proportion to its
+    stages, and the order ``2s - 1`` grows with the digits asked for instead: 4, 6, 7, 9 stages at
+    1e-4, 1e-6, 1e-8, 1e-10. Measured on batches of media-hgo-kg0.001 variants (12 nodes, rtol 1e-6,
+    per variant): 6 stages against 8 took 0.99x at 4 variants (48 points), 0.92x at 16, 0.92x at
+    40, 0.88x at 100.
     """
     digits = -np.log10(rtol)
     if points <= 64:
-        return int(np.clip(np.floor(digits), 8, 10))
+        return 12 if not coupled else int(np.clip(np.floor(digits), 8, 10))
     return int(np.clip(np.floor(0.75 * digits + 1.5), 4, 9))
 
 
@@ -173,7 +176,8 @@ class Collocation:
         self.variants = len(self.u)
         self.rtol = float(rtol)
         self.atol = self.rtol                      # g is of order one
-        self.stages = default_stages(rtol, self.u.size) if stages is None else int(stages)
+        self.stages = (default_stages(rtol, self.u.size, system.model.coupled) if stages is None
+                       else int(stages))
         self.c, self.A, self.legendre = radau_iia(self.stages)
         self.eq_tol = eq_tol if eq_tol is not None else Model.equilibrium_tol(self.rtol)
         # Newton's tolerance, as a fraction of rtol; never below rounding (as in Hairer's RADAU)

@@ -81,8 +81,10 @@ def test_stage_systems_through_half_the_eigenvalues_match_the_dense_solve(s):
 
 def test_default_stages_grow_with_the_digits_asked_for():
     rtols = (1e-2, 1e-4, 1e-6, 1e-8, 1e-9, 1e-10, 1e-13)
-    assert [default_stages(r) for r in rtols] == [8, 8, 8, 8, 9, 10, 10]          # a single run
+    assert [default_stages(r) for r in rtols] == [12] * 7                          # a single run
+    assert [default_stages(r, coupled=True) for r in rtols] == [8, 8, 8, 8, 9, 10, 10]   # ... with kappa_hat > 0
     assert [default_stages(r, 100 * 12) for r in rtols] == [4, 4, 6, 7, 8, 9, 9]  # a batch of variants
+    assert [default_stages(r, 100 * 12, True) for r in rtols] == [4, 4, 6, 7, 8, 9, 9]
 
 @pytest.mark.parametrize("s", [2, 3])
 def test_fixed_steps_converge_at_order_2s_minus_1(onset, reference, s):
@@ -116,10 +118,13 @@ def test_adaptive_steps_grow_as_the_transient_decays():
     sim = bg.Simulation(sim.artery, sim.protocol, homeostatic_time=5.0, onset_time=10.0, nodes_per_layer=8,
                         rtol=1e-6)
     sim.advance(10.0)
-    col, steps = integrate(sim, 20.0, rtol=1e-6)
-    h = np.diff([10.0] + [st.times[-1] for st in steps])
-    assert h[-2] > 20 * h[0]                 # from the fast initial layer to large steps once growth saturates
-    assert len(steps) < 30 and col.rejected <= 3
+    for stages in (8, None):                 # 8 stages, and the default for a single run (12)
+        col, steps = integrate(sim, 20.0, rtol=1e-6, stages=stages)
+        h = np.diff([10.0] + [st.times[-1] for st in steps])
+        # from the fast initial layer to large steps once growth saturates (x25 at 8 stages, x13 at 12,
+        # whose first step is longer)
+        assert h[-2] > (20 if stages == 8 else 10) * h[0]
+        assert len(steps) < 30 and col.rejected <= 3
 
 
 def test_history_dense_output_is_the_collocation_polynomial(tmp_path):

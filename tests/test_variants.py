@@ -3,12 +3,13 @@
 The batch takes common steps (set by its worst variant), so each variant's answer agrees with
 its own run to the time-integration tolerance; steady states (Newton, no steps) agree to rounding.
 A batch of identical variants is the single run to rounding: the batching itself adds nothing.
-(Rounding differs with the shapes of the batched products and is amplified by the conditioning
-of the stage systems -- cond(T) = 4e3 at 8 stages -- and by the step-size control, whose error
-estimate is a Legendre tail ~1e-9 of g: measured over 2-8 identical variants up to 1.6e-10 in
-the step times and 4e-11 in g at this test's rtol 1e-6 -- 6e-9 at rtol 1e-8, where the tail is
-smaller still, before and after the session-5 Newton --; the bound is 1e-9, a thousandth of the
-tolerance 1e-6 at which a batching error would show.)
+Rounding differs with the shapes of the batched products, and the step-size control amplifies it
+in the step times -- its error estimate, a Legendre tail far below the tolerance, carries the
+rounding of the stages --: over 2-8 identical variants the step times of this test's run (rtol
+1e-6, 12 stages) differ by up to 1.1e-8 relative (6e-8 at rtol 1e-8), and so the recorded states
+between events. At the events and outputs, where both runs stop exactly, they agree to 8e-15: the
+steps are so far below the tolerance that their choice does not show. The bounds: 1e-12 there,
+1e-6 for the step times.
 """
 from __future__ import annotations
 
@@ -48,12 +49,12 @@ def test_identical_variants_reproduce_the_single_run():
     sc = scenes("media-hgo-kg0.001", [{}])[0]
     sim, histories, steady = run_batch([sc] * 3)
     alone, alone_steady = run_alone(sc)
-    bound = 1e-9
     for h, st in zip(histories, steady):
         assert len(h) == len(alone)
-        np.testing.assert_allclose(h.t, alone.t, rtol=bound)   # the same steps
-        np.testing.assert_allclose(h["g"], alone["g"], rtol=bound, atol=0)
-        np.testing.assert_allclose(h["r_i"], alone["r_i"], rtol=bound, atol=0)
+        np.testing.assert_allclose(h.t, alone.t, rtol=1e-6)   # the same steps, up to the controller's rounding
+        for t in sc.run.output_times:
+            for name in ("g", "r", "sigma_tt", "lam", "N"):
+                np.testing.assert_allclose(h.at(t, name), alone.at(t, name), rtol=1e-12, atol=0, err_msg=f"{name}({t})")
         np.testing.assert_allclose(st["g"], alone_steady["g"], rtol=1e-12, atol=0)
 
 
