@@ -9,7 +9,7 @@ from hypothesis import strategies as st
 from biogrowth.constitutive import (HGO, ConstantEigenstrain, ElasticSum, LinearEigenstrain,
                                     Monoclinic, NeoHookean, QuadraticDissipation,
                                     QuadraticGrowthEnergy, Schedule, as_eigenstrain)
-from biogrowth.constitutive.monoclinic import Invariants
+from biogrowth.constitutive.monoclinic import HESSIAN_STEP, Invariants
 from biogrowth.errors import InvalidInputError
 from biogrowth.kinematics import CylindricalInvariants
 
@@ -256,12 +256,16 @@ class TestMonoclinic(ElasticEnergyContract):
     def test_fd_hessian_is_accurate(self, data):
         """Monoclinic's Hessian is a central difference of the complex-step gradient with step
         h = 1e-5 max(1, |I|): truncation h^2/6 |W'''|/|W''| <= (3.3e-5)^2/6 * 60 ~ 1e-8 at the
-        largest (I4 - 1) and b drawn here, rounding eps/h ~ 2e-11; 1e-8 of the largest entry."""
+        largest (I4 - 1) and b drawn here -- 1e-8 of the largest entry --, and the rounding of the
+        difference, eps |W_i| / h with the largest gradient entry (2e-11 at |W_i| = 1: it decides
+        where the Hessian is small against the gradient, as hypothesis found at the identity with
+        a = 0.0625, b = 0.0156 and a unit I1 term: an error of 2.5e-11 against 1.95e-11 without it)."""
         p, angles, I = self.mono_points(data)
         fd = Monoclinic(mono_energy(p), angles).hessian(I)
         exact = mono_hessian(p)(Invariants(I))
         scale = np.max(np.abs(exact), axis=(0, 1))
-        np.testing.assert_array_less(np.abs(fd - exact), 1e-8 * (np.abs(exact) + scale) + 1e-300)
+        rounding = 4 * EPS * np.max(np.abs(mono_gradient(p)(Invariants(I))), axis=0) / HESSIAN_STEP   # smallest h
+        np.testing.assert_array_less(np.abs(fd - exact), 1e-8 * (np.abs(exact) + scale) + rounding + 1e-300)
 
     def test_invariants_view(self):
         a = np.arange(18.0).reshape(9, 2)
