@@ -26,7 +26,7 @@ from .protocol import Protocol
 #: time integrators by name. "collocation" (the default) is biogrowth's own Radau IIA collocation of the
 #: growth DAE (stages and equilibrium in one Newton system, batched); the others are scipy's OdeSolver
 #: classes on the ODE with the equilibrium solved inside the right-hand side (implicit ones get the exact
-#: Jacobian). On the paper scenes the default takes 8-38x less time than BDF at the same rtol and nodes,
+#: Jacobian). On the paper scenes the default takes 11-42x less time than BDF at the same rtol and nodes,
 #: with errors of the same order, below rtol (docs/performance.md)
 METHODS = {"collocation": Collocation, "Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23,
            "DOP853": DOP853}
