@@ -301,14 +301,15 @@ class Collocation:
         coefficients (``k >= 1``; a constant has none) come from the increments ``Z``, not from
         ``u0 + Z``: the top ones are many digits below ``u``, and would carry its rounding.
         """
-        a = np.abs(np.einsum("kj,vjn->kvn", self.legendre[:, 1:], Z))
+        a = np.abs(np.einsum("kj,vjn->kvn", self.legendre[1:, 1:], Z))    # degrees 1..s
         s = self.stages
+        a_s, a_s1 = a[s - 1], a[s - 2] if s > 1 else None              # |a_s|, |a_{s-1}|
         if s < 4:                                  # too few coefficients for a rate: |a_s| (conservative)
-            est = a[s]
+            est = a_s
         else:
-            rho = np.sqrt(np.maximum(a[s], a[s - 1]) / np.maximum(np.maximum(a[s - 2], a[s - 3]), 1e-300))
+            rho = np.sqrt(np.maximum(a_s, a_s1) / np.maximum(np.maximum(a[s - 3], a[s - 4]), 1e-300))
             rho = np.minimum(rho, 1.0)
-            est = np.maximum(a[s], a[s - 1] * rho) * rho
+            est = np.maximum(a_s, a_s1 * rho) * rho
         return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(self.u + Z[:, -1])))))
 
     def step(self) -> Step:

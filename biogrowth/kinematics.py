@@ -42,7 +42,8 @@ class CylindricalInvariants:
     def __init__(self, fiber_angles=None, used=None):
         g1, g2 = np.radians(fiber_angles if fiber_angles is not None else (0.0, 0.0))
         c1, s1, c2, s2 = np.cos(g1), np.sin(g1), np.cos(g2), np.sin(g2)
-        cg = np.cos(g1 - g2)   # signed N1 . N2 (MODEL.md §4)
+        cg = c1 * c2 + s1 * s2   # signed N1 . N2 (MODEL.md §4), as the dot product: cos(g1 - g2) loses its
+                                 # relative accuracy where the fibres are nearly 90 degrees apart
         A = np.zeros((9, len(MONOMIALS)))
         A[0, [0, 1, 2]] = 1.0                                    # I1 = c_r + c_t + c_z
         A[1, [5, 6, 7]] = 1.0                                    # I2 = det C tr C^-1
@@ -82,7 +83,7 @@ class CylindricalInvariants:
         rows = lambda a: a.reshape(a.shape[0], a.shape[1], -1).transpose(0, 2, 1).reshape(-1, len(self._cols))
         self._IGH = np.vstack([Au, rows(A1), rows(A2)])
         self._IG = self._IGH[:4 * len(self.used)]             # without H
-        self._IGr = np.vstack([Au, rows(A1), rows(A1r), rows(A2r)])
+        self._IGr = np.vstack([self._IG, rows(A1r), rows(A2r)])   # I, G, then along e_r = -e_t - e_z
 
     @staticmethod
     def monomials(e):

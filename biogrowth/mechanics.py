@@ -277,9 +277,10 @@ class Model:
                 if gl.depends_on_invariants:
                     Wij = Wij + gl.dIdI(gs, I)
                     dg_sig = principal_stress(gl.dgdI(gs, I)[used], G)   # d sigma_bar / dg at fixed e
-                    part["tau_g"] = part["psi_ge"] = dg_sig[1:] - dg_sig[0]  # d tau / dg, reduced d(dpsi/dg)/de
+                    part["tau_g"] = dg_sig[1:] - dg_sig[0]                   # d tau / dg
+                    part["psi_ge"] = part["tau_g"].copy()                    # reduced d(dpsi/dg)/de: the same
                 else:
-                    part["tau_g"] = part["psi_ge"] = np.zeros((2, B * n))
+                    part["tau_g"], part["psi_ge"] = np.zeros((2, B * n)), np.zeros((2, B * n))
                 # d tau_a / d e_b along e_r = -e_t - e_z (tau_a = sigma_bar_aa - sigma_bar_rr): the stress
                 # Hessian in the reduced directions
                 part["dtau"] = stress_hessian(Wu, Wij[kin.used_pairs], Gr, Hr)

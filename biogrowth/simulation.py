@@ -176,13 +176,14 @@ class Simulation:
         B = len(g)
         # the scalars of every state, one row per quantity, as Python floats in one conversion
         t_all = np.broadcast_to(np.asarray(times, dtype=float), (B // len(times), len(times))).ravel()
-        scalars = np.empty((8 + N_BOOK, B))
-        scalars[:8] = t_all, loads.p_i, r[:, 0], r[:, -1], fl.lam, fl.N, r[:, -1] - r[:, 0], energy
-        scalars[8:] = np.asarray(book, dtype=float).T
+        named = {"t": t_all, "p_i": loads.p_i, "r_i": r[:, 0], "r_o": r[:, -1], "lam": fl.lam, "N": fl.N,
+                 "thickness": r[:, -1] - r[:, 0], "energy": energy}
+        named.update(zip(BOOK_NAMES, np.asarray(book, dtype=float).T))
+        scalars = np.empty((len(named), B))
+        scalars[:] = list(named.values())
         finite = np.isfinite(np.concatenate([scalars.T, g, gdot, r, sigma_rr, loc.tau.reshape(B, -1), shear, p, M],
                                             axis=1)).all(axis=1)
-        scalars = dict(zip(("t", "p_i", "r_i", "r_o", "lam", "N", "thickness", "energy") + BOOK_NAMES,
-                           scalars.tolist(), strict=True))
+        scalars = dict(zip(named, scalars.tolist()))
         layers = {layer.name: (r[:, sl.stop - 1] - r[:, sl.start]).tolist()
                   for layer, sl in zip(self.artery, m.grid.slices)}
         arrays = {"g": g, "gdot": gdot, "r": r, "sigma_rr": sigma_rr, "sigma_tt": sigma_tt, "sigma_zz": sigma_zz,

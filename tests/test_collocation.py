@@ -113,6 +113,54 @@ def test_stage_order_governs_the_dense_output(onset):
     assert s + 0.5 < order < 2 * s - 1 + 0.5, (errors, order)
 
 
+@pytest.fixture(scope="module")
+def dense_reference(onset):
+    """u(t) on [T0, T1] from a tight run's collocation polynomials (the dense output)."""
+    _, steps = integrate(onset, T1, rtol=1e-12, stages=7)
+    starts = [(onset.t, onset.u[0])] + [(st.times[-1], st.U[0, -1]) for st in steps[:-1]]
+
+    def at(t):
+        for (t0, u0), st in zip(starts, steps):
+            if t <= st.times[-1]:
+                return lagrange(np.concatenate([[t0], st.times]), [t])[0] @ np.vstack([u0, st.U[0]])
+        raise ValueError(t)
+    return at
+
+
+@pytest.mark.parametrize("s", [8, 12])
+def test_error_estimate_follows_the_step_error(onset, dense_reference, s):
+    """The spectral-tail estimate of one step from the state at T0, against the step's true error at
+    its stages (relative to the tolerance): a step twice over the tolerance is rejected, and where
+    the error is not lost in the reference's own (~5e-4 units here) the estimate is within a small
+    factor of it (measured 0.47-15 at 8 stages, 1.6-5.4 at 12; rtol 1e-10, h = 0.25 ... 2)."""
+    rtol = 1e-10
+    system = onset._growth_system(T1)
+    fl, load = system.equilibrium(onset.u[0], onset.t)
+    y0 = system.unknowns(fl.s, fl.lam, load.mode)
+    checked = 0
+    for h in (0.25, 0.5, 1.0, 2.0):
+        col = Collocation(system, onset.t, onset.u, y0, onset.q, T1, rtol, stages=s)
+        out, why = col._newton(h)
+        assert out is not None, why
+        Z = out[0]
+        scale = col.atol + col.rtol * np.abs(onset.u[0])
+        true = max(np.max(np.abs(onset.u[0] + Z[0, k] - dense_reference(onset.t + c * h)) / scale)
+                   for k, c in enumerate(col.c))
+        est = col.error(Z)
+        if true > 2:
+            assert est > 1, (h, est, true)
+        if true > 0.1:
+            assert 0.3 * true <= est <= 50 * true, (h, est, true)
+            checked += 1
+    assert checked >= 2
+    # and the adaptive steps use it: every stage of the run within a few tolerances of the reference
+    # (without the error control the steps grow 4x each and the error reaches ~100 tolerances)
+    _, steps = integrate(onset, T1, rtol=rtol, stages=s)
+    scale = rtol + rtol * np.abs(onset.u[0])
+    worst = max(np.max(np.abs(U - dense_reference(t)) / scale) for st in steps for t, U in zip(st.times, st.U[0]))
+    assert worst < 3, worst
+
+
 def test_adaptive_steps_grow_as_the_transient_decays():
     sim = start()
     sim = bg.Simulation(sim.artery, sim.protocol, homeostatic_time=5.0, onset_time=10.0, nodes_per_layer=8,

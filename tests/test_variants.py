@@ -7,9 +7,10 @@ Rounding differs with the shapes of the batched products, and the step-size cont
 in the step times -- its error estimate, a Legendre tail far below the tolerance, carries the
 rounding of the stages --: over 2-8 identical variants the step times of this test's run (rtol
 1e-6, 12 stages) differ by up to 1.1e-8 relative (6e-8 at rtol 1e-8), and so the recorded states
-between events. At the events and outputs, where both runs stop exactly, they agree to 8e-15: the
-steps are so far below the tolerance that their choice does not show. The bounds: 1e-12 there,
-1e-6 for the step times.
+between events (5e-9 in g). At the events and outputs, where both runs stop exactly, they agree to
+8e-15: the steps are so far below the tolerance that their choice does not show; within the batch
+the variants take the same steps and agree to rounding. The bounds: 1e-12 at the outputs, 1e-6
+for the step times, 1e-7 for the states at them, 1e-13 within the batch.
 """
 from __future__ import annotations
 
@@ -52,6 +53,10 @@ def test_identical_variants_reproduce_the_single_run():
     for h, st in zip(histories, steady):
         assert len(h) == len(alone)
         np.testing.assert_allclose(h.t, alone.t, rtol=1e-6)   # the same steps, up to the controller's rounding
+        for name in ("g", "r_i"):                             # and the states at them, up to that shift
+            np.testing.assert_allclose(h[name], alone[name], rtol=1e-7, atol=0, err_msg=name)
+        for name in ("t", "g", "r_i", "sigma_tt"):            # within the batch: the same steps and states
+            np.testing.assert_allclose(h[name], histories[0][name], rtol=1e-13, atol=0, err_msg=name)
         for t in sc.run.output_times:
             for name in ("g", "r", "sigma_tt", "lam", "N"):
                 np.testing.assert_allclose(h.at(t, name), alone.at(t, name), rtol=1e-12, atol=0, err_msg=f"{name}({t})")

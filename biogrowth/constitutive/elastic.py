@@ -43,10 +43,6 @@ class ElasticEnergy(Batchable, ABC):
     fiber_angles: tuple[float, float] | None = None
     #: scene-file name of the law (see :mod:`biogrowth.scene`)
     law: str = ""
-    #: True when the energy is unchanged if the two fibre families swap (``I4 <-> I6``, ``I5 <-> I7``):
-    #: with mirror fibres (``gamma2 = -gamma1``) the law is then orthotropic and ``sigma_tz`` vanishes
-    #: (MODEL.md §4), so the solver does not compute it (the contract test checks the swap)
-    families_alike: bool = False
 
     @abstractmethod
     def energy(self, I: np.ndarray) -> np.ndarray:
@@ -78,6 +74,14 @@ class ElasticEnergy(Batchable, ABC):
     def uses_fibers(self) -> bool:
         """True when the law depends on I4..I9 (so the fibre invariants must be computed)."""
         return self.fiber_angles is not None
+
+    @property
+    def families_alike(self) -> bool:
+        """True when the energy is unchanged if the two fibre families swap (``I4 <-> I6``,
+        ``I5 <-> I7``): with mirror fibres (``gamma2 = -gamma1``) the law is then orthotropic and
+        ``sigma_tz`` vanishes (MODEL.md §4), so the solver does not compute it. True for an
+        isotropic law; a fibre law that has it says so (HGO), and the contract test checks the swap."""
+        return not self.uses_fibers
 
     def __add__(self, other: ElasticEnergy) -> ElasticEnergy:
         return ElasticSum([self, other])

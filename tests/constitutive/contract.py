@@ -282,6 +282,9 @@ def check_families_alike(law, I):
     scale = np.abs(W) + np.abs(Wi * I).sum(axis=0)
     assert_rounding_close(law.energy(I[swap]), W, scale, "W after swapping the fibre families")
     assert_rounding_close(law.gradient(I[swap]), Wi[swap], np.abs(Wi).max(axis=0), "W_i after the swap")
+    # and the gradient the solver takes, from derivatives()
+    assert_rounding_close(law.derivatives(I[swap], False)[1], Wi[swap], np.abs(Wi).max(axis=0),
+                          "W_i of derivatives() after the swap")
 
 
 def check_dI_dg_fixed_F(inv, e, g):

@@ -120,6 +120,15 @@ def test_families_alike_is_checked():
         c.check_families_alike(law, invariants(law))
     c.check_families_alike(hgo(), invariants(hgo()))
     c.check_families_alike(hgo() + NeoHookean(1.0), invariants(hgo()))
+    assert NeoHookean(1.0).families_alike and (hgo() + NeoHookean(1.0)).families_alike   # isotropic: trivially
+
+    class DerivativesOff(HGO):               # derivatives() disagrees with gradient() in the second family
+        def derivatives(self, I, second=True):
+            W, Wi, H = super().derivatives(I, second)
+            Wi[5] *= 1 + 1e-4
+            return W, Wi, H
+    with pytest.raises(AssertionError, match="derivatives"):
+        c.check_families_alike(DerivativesOff(3.0, 2.36, 0.84, (29.0, -40.0)), invariants(hgo()))
 
 
 def test_wrong_kinematics_is_caught(monkeypatch):
@@ -133,6 +142,8 @@ def test_wrong_kinematics_is_caught(monkeypatch):
             self._IGH = self._IGH.copy()
             self._IGH[k + 9:k + 12] *= 1 + 1e-4     # dI4/de: G rows 3 i + a, i = 3 (I4)
             self._IG = self._IGH[:4 * k]
+            self._IGr = self._IGr.copy()           # and the rows the solver's reduced() uses
+            self._IGr[k + 9:k + 12] *= 1 + 1e-4
 
     monkeypatch.setattr(c, "CylindricalInvariants", BadG)
     with pytest.raises(AssertionError, match="sigma_bar"):
