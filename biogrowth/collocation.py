@@ -91,7 +91,6 @@ def eigen(s: int):
     basis = [part for t, r in zip(T.T, real) for part in ((t.real,) if r else (t.real, t.imag))]
     R = iter(np.linalg.inv(np.column_stack(basis)))
     Tinv = np.array([next(R) + 0j if r else next(R) - 1j * next(R) for r in real])
-    T = np.where(real, T.real, T)
     mu = np.where(real, mu[keep].real, mu[keep])
     for a in (mu, T, Tinv):
         a.setflags(write=False)
@@ -301,15 +300,14 @@ class Collocation:
         coefficients (``k >= 1``; a constant has none) come from the increments ``Z``, not from
         ``u0 + Z``: the top ones are many digits below ``u``, and would carry its rounding.
         """
-        a = np.abs(np.einsum("kj,vjn->kvn", self.legendre[1:, 1:], Z))    # degrees 1..s
+        a = np.abs(np.einsum("kj,vjn->kvn", self.legendre[1:, 1:], Z))    # degrees 1..s: a[k - 1] is a_k
         s = self.stages
-        a_s, a_s1 = a[s - 1], a[s - 2] if s > 1 else None              # |a_s|, |a_{s-1}|
         if s < 4:                                  # too few coefficients for a rate: |a_s| (conservative)
-            est = a_s
+            est = a[s - 1]
         else:
-            rho = np.sqrt(np.maximum(a_s, a_s1) / np.maximum(np.maximum(a[s - 3], a[s - 4]), 1e-300))
+            rho = np.sqrt(np.maximum(a[s - 1], a[s - 2]) / np.maximum(np.maximum(a[s - 3], a[s - 4]), 1e-300))
             rho = np.minimum(rho, 1.0)
-            est = np.maximum(a_s, a_s1 * rho) * rho
+            est = np.maximum(a[s - 1], a[s - 2] * rho) * rho
         return float(np.max(est / (self.atol + self.rtol * np.maximum(np.abs(self.u), np.abs(self.u + Z[:, -1])))))
 
     def step(self) -> Step:

@@ -64,8 +64,9 @@ class CylindricalInvariants:
         self.coefficients = A
         self.shear_coefficients = B
         self.mirror = bool(g2 == -g1)             # gamma2 = -gamma1: orthotropic for families alike
-        self._shear_cols = np.flatnonzero(np.any(B != 0, axis=0))     # none without fibres
-        self.has_shear = len(self._shear_cols) > 0
+        cols = np.flatnonzero(np.any(B != 0, axis=0))                   # none without fibres
+        self.has_shear = len(cols) > 0
+        self._shear_B, self._shear_M2 = B[:, cols], 2.0 * MONOMIALS[cols]
         # only the invariants a law uses (rows ``used``) and the monomials they need are evaluated
         self.used = np.arange(9) if used is None else np.array(sorted(used), dtype=int)
         self.used_pairs = np.ix_(self.used, self.used)      # W_ij of the used rows: W_ij[used_pairs]
@@ -99,30 +100,31 @@ class CylindricalInvariants:
         Rows of ``I`` outside ``used`` are NaN, so a law that reads an invariant it did not
         declare fails loudly instead of silently.
         """
+        I, out = self._apply(self._IGH if second else self._IG, e)
         n, k = e.shape[1], len(self.used)
-        out = (self._IGH if second else self._IG) @ np.exp(self._Mu2 @ e)
-        I = np.full((9, n), np.nan)
-        I[self.used] = out[:k]
-        G = out[k:4 * k].reshape(k, 3, n)
-        H = out[4 * k:].reshape(k, 3, 3, n) if second else None
-        return I, G, H
+        return I, out[k:4 * k].reshape(k, 3, n), out[4 * k:].reshape(k, 3, 3, n) if second else None
 
     def reduced(self, e):
         """``I``, ``dI/de`` as :meth:`evaluate`, and the first and second derivatives along the
         incompressible directions ``e_r = -e_t - e_z``: ``dI/de_a - dI/de_r`` ``(k,2,n)`` and
         ``d2I/de_a de_b`` there ``(k,2,2,n)``, ``a, b in (t, z)`` (what the reduced stress Hessian needs)."""
+        I, out = self._apply(self._IGr, e)
         n, k = e.shape[1], len(self.used)
-        out = self._IGr @ np.exp(self._Mu2 @ e)
-        I = np.full((9, n), np.nan)
-        I[self.used] = out[:k]
         return I, out[k:4 * k].reshape(k, 3, n), out[4 * k:6 * k].reshape(k, 2, n), out[6 * k:].reshape(k, 2, 2, n)
+
+    def _apply(self, rows, e):
+        """The stacked coefficient ``rows`` on the monomials at ``e``, and ``I`` (9, n) from its first
+        ``k`` rows (NaN outside ``used``)."""
+        out = rows @ np.exp(self._Mu2 @ e)
+        I = np.full((9, e.shape[1]), np.nan)
+        I[self.used] = out[:len(self.used)]
+        return I, out
 
     def shear_stress(self, W_i, e):
         """Physical Cauchy shear ``sigma_tz = 2 l_t l_z sum_i W_i dI_i/dC_tz`` (MODEL.md §4)."""
-        cols = self._shear_cols
         if not self.has_shear:                       # no fibre families: no invariant depends on C_tz
             return np.zeros(e.shape[1:])
-        dI = self.shear_coefficients[:, cols] @ np.exp(2.0 * (MONOMIALS[cols] @ e))
+        dI = self._shear_B @ np.exp(self._shear_M2 @ e)      # the monomials the coefficients use
         return 2.0 * np.exp(e[1] + e[2]) * np.einsum("in,in->n", W_i, dI)
 
 
