@@ -8,7 +8,7 @@ from .artery import Artery, Layer
 from .constitutive import (ConstantEigenstrain, DissipationPotential, EigenstrainField, ElasticEnergy,
                            ElasticSum, GrowthEnergy, HGO, LinearEigenstrain, Monoclinic, NeoHookean,
                            QuadraticDissipation, QuadraticGrowthEnergy, Schedule)
-from .errors import BiogrowthError, InvalidInputError, NoEquilibriumError, SolverError
+from .errors import BiogrowthError, GrowthRunawayError, InvalidInputError, NoEquilibriumError, SolverError
 from .history import History, State
 from .protocol import Protocol
 from .registry import register_law
@@ -24,6 +24,6 @@ __all__ = [
     "GrowthEnergy", "QuadraticGrowthEnergy", "Schedule", "DissipationPotential",
     "QuadraticDissipation", "EigenstrainField", "ConstantEigenstrain", "LinearEigenstrain",
     "Protocol", "Simulation", "Scene", "register_law", "METHODS", "History", "State", "load_scene", "run_scene",
-    "BiogrowthError", "InvalidInputError", "NoEquilibriumError", "SolverError",
+    "BiogrowthError", "InvalidInputError", "NoEquilibriumError", "SolverError", "GrowthRunawayError",
     "sweep", "latin_hypercube", "SweepResult", "calibrate", "CalibrationResult",
 ]

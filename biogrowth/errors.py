@@ -2,7 +2,8 @@
 
 * :class:`InvalidInputError` -- a parameter, a scene key or a protocol breaks a rule;
 * :class:`NoEquilibriumError` -- no equilibrium exists for the load asked for (a limit point);
-* :class:`SolverError` -- the time integration or a Newton solve cannot go on.
+* :class:`SolverError` -- the time integration or a Newton solve cannot go on;
+  :class:`GrowthRunawayError` -- a special case: growth itself ran away (MODEL.md §11, §13).
 
 The two run-time errors carry ``time`` and, when raised during a run, ``history``: every state
 accepted before the failure (never discarded); ``last_state`` is the last of them.
@@ -74,6 +75,19 @@ class SolverError(BiogrowthError):
     def __init__(self, message, *, time=None, history=None, variants=None):
         super().__init__(message)
         self.time, self.history, self.variants = time, history, variants
+
+
+class GrowthRunawayError(SolverError):
+    """Growth ran away: a growth factor collapses towards 0 or grows without bound, or the lumen
+    widens without bound (MODEL.md §11's radial instability, §13's runaway past a fold).
+
+    Not a numerical failure: the model has no bounded grown state from there. ``time`` and
+    ``history`` as for :class:`SolverError`; ``quantity`` names what ran away (``"g_r"``, ``"r_i"``, ...).
+    """
+
+    def __init__(self, message, *, time=None, history=None, variants=None, quantity=None):
+        super().__init__(message, time=time, history=history, variants=variants)
+        self.quantity = quantity
 
 
 # ---------------------------------------------------------------------------- input checks
