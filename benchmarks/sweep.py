@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from biogrowth.sweeps import latin_hypercube, sweep
+from biogrowth.studies import latin_hypercube, sweep
 
 RESULTS = Path(__file__).parent / "results"
 BOUNDS = {"kappa_g": (0.5, 2.0), "K": (15.0, 60.0), "mu": (2.0, 4.0)}

@@ -14,8 +14,7 @@ from .protocol import Protocol
 from .registry import register_law
 from .scene import Scene, load_scene, run_scene
 from .simulation import METHODS, Simulation
-from .sweeps import SweepResult, latin_hypercube, sweep
-from .calibration import CalibrationResult, calibrate
+from .studies import CalibrationResult, SweepResult, calibrate, latin_hypercube, sweep
 
 __version__ = "0.1.0"
 

@@ -1,4 +1,4 @@
-"""The ``biogrowth`` command line (INTERFACE.md): ``run``, ``check``, ``figures``, ``scenes``.
+"""The ``biogrowth`` command line (INTERFACE.md): ``run``, ``check``, ``figures``, ``scenes``, ``sweep``.
 
 Exit codes: 0 success; 2 invalid input (scene, arguments, output folder); 3 no equilibrium or a
 failed solve; 1 anything else (an I/O error, or a bug: rerun with ``--debug``); 130 interrupted.
@@ -15,7 +15,9 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import os
+import re
 import signal
 import sys
 import traceback
@@ -190,9 +192,147 @@ def build_parser():
     p.set_defaults(func=cmd_figures)
     p = sub.add_parser("scenes", help="list the built-in scenes")
     p.set_defaults(func=cmd_scenes)
-    from .sweeps import add_sweep_command
     add_sweep_command(sub)
     return parser
+
+
+# ---------------------------------------------------------------------------- sweep
+def _parse_value(text: str):
+    text = text.strip()
+    if re.fullmatch(r"[-+]?\d+", text):
+        return int(text)
+    try:
+        x = float(text)
+    except ValueError:
+        low = text.lower()
+        if low in ("true", "false"):
+            return low == "true"
+        return text
+    if not math.isfinite(x):
+        raise InvalidInputError(f"a parameter value must be finite; got {text!r}")
+    return x
+
+
+def _parse_assignment(text: str, flag: str):
+    name, sep, values = text.partition("=")
+    if not sep or not name.strip() or not values.strip():
+        raise InvalidInputError(f"{flag} takes KEY=VALUE[,VALUE...]; got {text!r}")
+    return name.strip(), values
+
+
+def parse_params(specs, lhs=None, seed=0):
+    """The grid (or, with ``lhs = n``, the samples) of ``--param`` texts ``KEY=V1,V2`` / ``KEY=LO:HI``."""
+    if lhs is None:
+        grid = {}
+        for spec in specs:
+            name, values = _parse_assignment(spec, "--param")
+            items = [v for v in values.split(",") if v.strip()]
+            if not items:
+                raise InvalidInputError(f"--param {name} has no values")
+            grid[name] = [_parse_value(v) for v in items]
+        return grid
+    bounds, log = {}, []
+    for spec in specs:
+        name, values = _parse_assignment(spec, "--param")
+        text = values.strip()
+        if text.startswith("log:"):
+            log.append(name)
+            text = text[4:]
+        lo, sep, hi = text.partition(":")
+        if not sep:
+            raise InvalidInputError(f"with --lhs, --param takes KEY=LO:HI (or KEY=log:LO:HI); got {spec!r}")
+        a, b = _parse_value(lo), _parse_value(hi)
+        if isinstance(a, (str, bool)) or isinstance(b, (str, bool)):
+            raise InvalidInputError(f"--param {name}: bounds must be numbers; got {values!r}")
+        bounds[name] = (a, b)
+    from .studies.designs import latin_hypercube
+
+    return latin_hypercube(bounds, lhs, seed, log=log)
+
+
+def cmd_sweep(args):
+    """``biogrowth sweep``: run, write OUT/sweep.csv and sweep.jsonl, print the table (exit 0)."""
+    grid = parse_params(args.param, args.lhs, args.seed)
+    overrides = {}
+    for spec in args.set or []:
+        name, value = _parse_assignment(spec, "--set")
+        items = [_parse_value(v) for v in value.split(",") if v.strip()]
+        overrides[name] = items if "," in value else items[0]
+    out = Path(args.out)
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"--out {str(out)!r} is a file, not a folder; choose another --out")
+    if args.workers is not None and args.workers < 1:
+        raise InvalidInputError(f"--workers must be >= 1; got {args.workers}")
+    if args.batch_size is not None and args.batch_size < 1:
+        raise InvalidInputError(f"--batch-size must be >= 1; got {args.batch_size}")
+    executor = "thread" if args.threads else None
+    from .studies.results import CSV, JSONL
+    from .studies.sweeps import sweep
+
+    result = sweep(args.scene, grid, executor=executor, out=out, resume=args.resume, workers=args.workers,
+                   overrides=overrides, sensitivities=args.sensitivities, batch_size=args.batch_size)
+    print(format_table(result))
+    failed = len(result.failed)
+    print(f"{len(result)} variant(s), {len(result) - result.skipped} run now, {result.skipped} from {out / JSONL}"
+          f"{f', {failed} failed' if failed else ''}; wrote {out / CSV} and {out / JSONL}")
+    return 0
+
+
+def format_table(result, limit=40) -> str:
+    """The parameters, status and the last output time's thickness and g at the lumen, as text."""
+    if not result.rows:
+        return "(no variants)"
+    columns = result.columns
+    outputs = [c for c in columns if re.fullmatch(r"t[-+0-9.e]+\.(thickness|g_inner)", c)][-2:]
+    outputs += [c for c in ("steady.g_inner",) if c in columns]
+    shown = result.parameters + ["status"] + outputs
+    lines = ["  ".join(f"{c:>14}" for c in shown)]
+    for row in result.rows[:limit]:
+        cells = []
+        for c in shown:
+            v = row.get(c)
+            cells.append(f"{v:14.6g}" if isinstance(v, float) else f"{'' if v is None else str(v):>14}")
+        line = "  ".join(cells)
+        if row.get("status") != "ok":
+            line += f"  {str(row.get('error', ''))[:100]}"
+        lines.append(line)
+    if len(result.rows) > limit:
+        lines.append(f"... {len(result.rows) - limit} more rows in the CSV")
+    return "\n".join(lines)
+
+
+def add_sweep_command(subparsers):
+    """Register ``biogrowth sweep SCENE --param KEY=V1,V2,... --out DIR --workers N`` (and its handler)."""
+    from .studies.tasks import BATCH_SIZE, MIN_TASKS
+
+    p = subparsers.add_parser(
+        "sweep", help="run a scene over a grid (or Latin-hypercube samples) of parameters; write sweep.csv",
+        description="Run SCENE for every combination of the --param values (or --lhs N Latin-hypercube "
+                    "samples of their ranges). KEY is a dotted scene path (layers.0.elastic.k2), a short name "
+                    "applied to every layer (k2, kappa_g, K, mu, k1) or a derived parameter (fiber_angle, "
+                    "dp0_fraction). Each finished task is appended to OUT/sweep.jsonl at once; run again "
+                    "to resume. Failing variants are rows with status 'failed'. Variants of one shape run "
+                    "together, vectorised (--batch-size).")
+    p.add_argument("scene")
+    p.add_argument("--param", action="append", required=True, metavar="KEY=V1,V2,...",
+                   help="a swept parameter and its values (repeatable; with --lhs: KEY=LO:HI or KEY=log:LO:HI)")
+    p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",
+                   help="a value set in every variant, e.g. run.end_time=11 (repeatable)")
+    p.add_argument("--lhs", type=int, metavar="N", help="N Latin-hypercube samples of the --param ranges")
+    p.add_argument("--seed", type=int, default=0, help="seed of the --lhs samples (default 0)")
+    p.add_argument("--out", default="sweep", help="output folder (default: sweep)")
+    p.add_argument("--workers", type=int, default=None,
+                   help="processes (default: the CPUs this process may use; 1: no pool)")
+    p.add_argument("--threads", action="store_true", help="use threads instead of processes")
+    p.add_argument("--batch-size", type=int, default=None, metavar="N",
+                   help=f"N variants per task, run together as one vectorised batch (default: up to {BATCH_SIZE}, and "
+                        f"at least {MIN_TASKS} tasks; 1: each alone)")
+    p.add_argument("--sensitivities", action="store_true",
+                   help="add d log(output) / d log(parameter) columns (2 more runs per variant and parameter)")
+    p.add_argument("--no-resume", dest="resume", action="store_false",
+                   help="run every variant again (default: skip the ones in OUT/sweep.jsonl)")
+    p.set_defaults(func=cmd_sweep)
+    return p
 
 
 def _interrupted(err, debug):

@@ -157,7 +157,7 @@ def make_figures(out, names=None, progress=print, workers=None) -> list[Path]:
     CPUs this process may use) and write ``out/<figure>.png``."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from .sweeps import usable_cpus
+    from .studies.executors import usable_cpus
 
     import matplotlib
     matplotlib.use("Agg")
@@ -186,3 +186,63 @@ def make_figures(out, names=None, progress=print, workers=None) -> list[Path]:
         progress(f"wrote {path}")
         written.append(path)
     return written
+
+
+#: the three one-at-a-time studies of the paper's Fig. 4: (title, parameter, {label: value})
+FIG4_STUDIES = (("fibre angle", "fiber_angle", {"0°": 0.0, "29°": 29.0, "60°": 60.0}),
+                ("$k_2$", "k2", {"0.0084": 0.0084, "0.084": 0.084, "0.84": 0.84}),
+                ("$\\Delta p_0$", "dp0_fraction", {"0.1 $p_0$": 0.1, "0.25 $p_0$": 0.25, "0.5 $p_0$": 0.5}))
+
+
+def figure4_via_sweep(out, *, base="media-hgo-kg0.001", times=None, end_time=None, nodes_per_layer=None,
+                      rtol=None, executor=None, workers=None, resume=True, progress=None):
+    """The paper's Fig. 4 (g at R_i and R_o against time, three studies) computed by :func:`biogrowth.sweep`.
+
+    Sweeps ``fiber_angle``, ``k2`` and ``dp0_fraction`` one at a time on ``base``, with the output
+    times ``times`` as the curves' points (default: every 0.5 before onset, every 0.1 for three
+    time units after it, every 0.25 after that, up to the end time); writes
+    ``out/fig4.png`` and the sweep's files in ``out/fig4-sweep``. Returns ``(png path, SweepResult)``.
+    Smaller ``end_time``, ``nodes_per_layer`` or a larger ``rtol`` make a quick version.
+    """
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    from .studies import base_dict, sweep
+
+    scene = base_dict(base)
+    t_end = float(end_time if end_time is not None else scene["run"]["end_time"])
+    if times is None:                       # fine just after onset, where g rises fast
+        t_on = float(scene["growth"]["onset_time"])
+        times = np.round(np.concatenate([np.arange(0.0, t_on, 0.5), np.arange(t_on, t_on + 3, 0.1),
+                                         np.arange(t_on + 3, t_end + 1e-9, 0.25)]), 12)
+    times = sorted({float(t) for t in times if 0 <= t <= t_end} | {t_end})
+    fixed = {"run.end_time": t_end, "run.output_times": times, "run.steady_state": False}
+    if nodes_per_layer is not None:
+        fixed["run.nodes_per_layer"] = nodes_per_layer
+    if rtol is not None:
+        fixed["run.rtol"] = rtol
+    samples = [{param: value} for _, param, cases in FIG4_STUDIES for value in cases.values()]
+    result = sweep(scene, samples, executor=executor, out=out / "fig4-sweep", resume=resume, workers=workers,
+                   overrides=fixed, progress=progress)
+    prefixes = [f"t{t:.12g}" for t in times]
+    fig, axes = plt.subplots(1, 3, figsize=(14, 4.5), constrained_layout=True, sharey=True)
+    k = 0
+    for ax, (title, param, cases) in zip(axes, FIG4_STUDIES):
+        for (label, _), color in zip(cases.items(), plt.cm.tab10.colors):
+            row = result.rows[k]
+            k += 1
+            if row["status"] != "ok":
+                ax.plot([], [], color=color, label=f"{label}: failed")
+                continue
+            ax.plot(times, [row[f"{p}.g_inner"] for p in prefixes], color=color, label=f"{label}, $R_i$")
+            ax.plot(times, [row[f"{p}.g_outer"] for p in prefixes], "--", color=color, label=f"{label}, $R_o$")
+        ax.set(xlabel="time $t$ (-)", title=f"Fig. 4: {title} (via sweep)")
+        ax.legend(fontsize=7)
+    axes[0].set_ylabel("growth factor $g$ (-)")
+    path = out / "fig4.png"
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path, result

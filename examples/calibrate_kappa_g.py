@@ -3,7 +3,7 @@
     python examples/calibrate_kappa_g.py [OUT_DIR]
 
 The single-layer HGO artery (the built-in scene media-hgo-kg0.001, with kappa_g = 1 kPa
-thickening by 21 %) is fitted in two stages, both with ``biogrowth.calibration``:
+thickening by 21 %) is fitted in two stages, both with ``biogrowth.calibrate``:
 
 1. cheap: the grown steady state under the load of t = 20, solved directly by Newton (no time
    stepping), over the normotensive thickness at t = 5 -- a fraction of a second per model run;
@@ -18,7 +18,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from biogrowth.calibration import calibrate, thickening
+from biogrowth.studies import calibrate, thickening
 
 out = Path(sys.argv[1]) if len(sys.argv) > 1 else Path(tempfile.mkdtemp(prefix="biogrowth-calibrate-"))
 out.mkdir(parents=True, exist_ok=True)

@@ -6,9 +6,9 @@ import math
 import numpy as np
 import pytest
 
-from biogrowth.calibration import Target, calibrate, model_values, observations, parse_targets, thickening
+from biogrowth.studies.calibration import Target, calibrate, model_values, observations, parse_targets, thickening
 from biogrowth.errors import InvalidInputError
-from biogrowth.sweeps import apply_parameters
+from biogrowth.studies import apply_parameters
 
 BASE = "media-hgo-kg0.001"
 FAST = {"run.nodes_per_layer": 8, "run.rtol": 1e-6}

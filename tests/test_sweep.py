@@ -18,9 +18,13 @@ import pytest
 from biogrowth import register_law
 from biogrowth.constitutive import NeoHookean
 from biogrowth.errors import InvalidInputError
-from biogrowth.sweeps import (JSONL, Progress, SerialExecutor, SweepResult, add_sweep_command, apply_parameters,
-                             base_dict, expand_grid, figure4_via_sweep, latin_hypercube, parse_params,
-                             resolve_parameter, sweep, task_size, usable_cpus)
+from biogrowth.cli import add_sweep_command, parse_params
+from biogrowth.figures import figure4_via_sweep
+from biogrowth.progress import Progress
+from biogrowth.studies import SweepResult, apply_parameters, base_dict, expand_grid, latin_hypercube, resolve_parameter, sweep
+from biogrowth.studies.executors import SerialExecutor, usable_cpus
+from biogrowth.studies.results import JSONL
+from biogrowth.studies.tasks import task_size
 
 BASE = "media-hgo-kg0.001"
 FAST = {"run.end_time": 11.0, "run.output_times": [5.0, 10.0, 11.0], "run.nodes_per_layer": 6, "run.rtol": 1e-5}

@@ -20,7 +20,7 @@ import pytest
 import biogrowth as bg
 from biogrowth.errors import InvalidInputError, SolverError
 from biogrowth.scene import load_scene
-from biogrowth.sweeps import apply_parameters, base_dict
+from biogrowth.studies import apply_parameters, base_dict
 
 FAST = {"run.end_time": 14.0, "run.output_times": [5.0, 10.0, 12.0, 14.0], "run.nodes_per_layer": 8}
 

@@ -1,7 +1,7 @@
 """Calibration: fit scene parameters to observations with ``scipy.optimize.least_squares``.
 
 ``calibrate(scene, parameters, targets)`` varies the chosen parameters of a scene -- dotted
-paths or short names, exactly as in :mod:`biogrowth.sweeps` (``kappa_g``, ``k2``,
+paths or short names, exactly as in :mod:`biogrowth.studies.parameters` (``kappa_g``, ``k2``,
 ``layers.0.elastic.mu``, ``dp0_fraction``, ...) -- until the model matches the targets:
 
 * a value of a quantity at a time: ``{"quantity": "g_inner", "t": 20, "value": 1.15}``;
@@ -28,8 +28,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from .errors import BiogrowthError, InvalidInputError, short_repr
-from .sweeps import _apply, _plain, base_dict, resolve_parameter
+from ..errors import BiogrowthError, InvalidInputError, short_repr
+from .parameters import apply_resolved, base_dict, plain, resolve_parameter
 
 #: quantities a target may name (besides ``thickness:<layer>``)
 QUANTITIES = ("thickness", "r_i", "r_o", "lam", "N", "p_i", "g_inner", "g_outer", "hoop_inner", "hoop_outer")
@@ -150,7 +150,7 @@ def model_values(scene: dict, targets: list[Target]) -> np.ndarray:
     Runs only as far as the latest target time (equilibria before onset, time integration after
     it), and solves the steady state directly when a target asks for it.
     """
-    from .scene import load_scene
+    from ..scene import load_scene
 
     times = sorted({t for tg in targets for t in (tg.t, tg.t_ref) if t is not None and t != STEADY})
     scene = {**scene, "run": {**scene["run"], "output_times": [t for t in times if t <= scene["run"]["end_time"]]}}
@@ -285,7 +285,7 @@ def calibrate(scene, parameters, targets, *, overrides=None, log=None, absolute_
     * ``scene`` -- a scene mapping, a path or a built-in name; ``overrides`` ``{name: value}`` are
       set first (e.g. ``{"run.nodes_per_layer": 8}``);
     * ``parameters`` -- ``{name: initial}``, ``{name: (initial, lo, hi)}`` or
-      ``{name: {"initial": v, "bounds": (lo, hi), "log": bool}}``; names as in :mod:`biogrowth.sweeps`;
+      ``{name: {"initial": v, "bounds": (lo, hi), "log": bool}}``; names as in :mod:`biogrowth.studies.parameters`;
     * ``targets`` -- see the module doc (:func:`thickening`, :func:`observations`);
     * ``log`` -- None: fit parameters with a positive initial value in log space unless their lower
       bound is negative (pass ``log=False``, or ``{name: False}``, for a parameter that may change
@@ -302,7 +302,7 @@ def calibrate(scene, parameters, targets, *, overrides=None, log=None, absolute_
 
     base = base_dict(scene)
     if overrides:
-        base = _apply(base, [resolve_parameter(base, n) for n in overrides], dict(overrides))
+        base = apply_resolved(base, [resolve_parameter(base, n) for n in overrides], dict(overrides))
     specs = _parse_parameters(parameters, log)
     resolved = [resolve_parameter(base, s.name) for s in specs]
     tgs = parse_targets(targets)
@@ -321,7 +321,7 @@ def calibrate(scene, parameters, targets, *, overrides=None, log=None, absolute_
         key = np.asarray(x, dtype=float).tobytes()
         if key not in cache:
             count["runs"] += 1
-            cache[key] = model_values(_apply(base, resolved, values_of(x)), tgs)
+            cache[key] = model_values(apply_resolved(base, resolved, values_of(x)), tgs)
         return cache[key]
 
     def fun(x):
@@ -375,4 +375,4 @@ def calibrate(scene, parameters, targets, *, overrides=None, log=None, absolute_
         model=model, residuals=residuals, jacobian=J, covariance=cov, covariance_unscaled=unscaled,
         condition_number=cond, dof=dof, cost=float(res.cost), success=bool(res.success), message=str(res.message),
         nfev=count["runs"], failures=count["failures"], sensitivities=sens,
-        scene=_apply(base, resolved, {k: _plain(v) for k, v in fitted.items()}), optimize=res)
+        scene=apply_resolved(base, resolved, {k: plain(v) for k, v in fitted.items()}), optimize=res)

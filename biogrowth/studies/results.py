@@ -1,0 +1,124 @@
+"""The table of a study: :class:`SweepResult`, one row per variant, and its files (CSV, JSON lines)."""
+from __future__ import annotations
+
+import csv
+import difflib
+import io
+import json
+import math
+from pathlib import Path
+
+import numpy as np
+
+from ..files import atomic_text
+
+#: the file names a sweep writes into its ``out`` folder
+JSONL, CSV, BASE = "sweep.jsonl", "sweep.csv", "base_scene.json"
+
+
+class SweepResult:
+    """The rows of a sweep in variant order: parameters, ``status``, ``error``, ``wall_s``, outputs.
+
+    ``rows`` are plain dicts (missing outputs of a failed row are absent, read as None);
+    ``columns`` all column names in order; ``column(name)`` one column as a list;
+    ``array(name)`` as floats (NaN where missing); ``to_csv`` / ``to_jsonl`` write them.
+    """
+
+    def __init__(self, rows, parameters=(), skipped=0, keys=None):
+        self.rows = list(rows)
+        self.parameters = list(parameters)
+        self.skipped = skipped
+        self.keys = list(keys) if keys is not None else [None] * len(self.rows)
+
+    @property
+    def columns(self) -> list[str]:
+        seen = dict.fromkeys(self.parameters)
+        for row in self.rows:
+            seen.update(dict.fromkeys(row))
+        return list(seen)
+
+    def column(self, name) -> list:
+        if name not in self.parameters and not any(name in row for row in self.rows) and name not in self.columns:
+            close = difflib.get_close_matches(name, self.columns, n=3, cutoff=0.5)
+            raise KeyError(f"no column {name!r}" + (f"; did you mean {', '.join(close)}?" if close else ""))
+        return [row.get(name) for row in self.rows]
+
+    def array(self, name) -> np.ndarray:
+        return np.array([np.nan if v is None or isinstance(v, str) else v for v in self.column(name)], dtype=float)
+
+    @property
+    def ok(self) -> list[dict]:
+        return [r for r in self.rows if r.get("status") == "ok"]
+
+    @property
+    def failed(self) -> list[dict]:
+        return [r for r in self.rows if r.get("status") != "ok"]
+
+    def __len__(self):
+        return len(self.rows)
+
+    def __iter__(self):
+        return iter(self.rows)
+
+    def __getitem__(self, k):
+        return self.rows[k]
+
+    def __repr__(self):
+        return (f"SweepResult({len(self.rows)} rows, {len(self.failed)} failed, parameters {self.parameters}, "
+                f"{len(self.columns)} columns)")
+
+    def csv_text(self) -> str:
+        buf = io.StringIO()
+        writer = csv.writer(buf, lineterminator="\n")
+        columns = self.columns
+        writer.writerow(columns)
+        for row in self.rows:
+            writer.writerow(["" if row.get(c) is None else _cell(row.get(c)) for c in columns])
+        return buf.getvalue()
+
+    def to_csv(self, path):
+        """Write the table as CSV (floats in full precision; empty cells where a value is missing)."""
+        atomic_text(Path(path), self.csv_text())
+
+    def to_jsonl(self, path):
+        """Write the rows as JSON lines ``{"key": ..., "row": {...}}`` (lossless)."""
+        text = "".join(json.dumps({"key": k, "row": r}) + "\n" for k, r in zip(self.keys, self.rows))
+        atomic_text(Path(path), text)
+
+    @classmethod
+    def read(cls, path) -> "SweepResult":
+        """The rows stored in a ``sweep.jsonl`` (or a folder holding one), in file order."""
+        path = Path(path)
+        if path.is_dir():
+            path = path / JSONL
+        stored = read_jsonl(path)
+        return cls([r for r in stored.values()], keys=list(stored))
+
+
+def _cell(value):
+    if isinstance(value, (list, dict)):
+        return json.dumps(value)
+    return value
+
+
+def read_jsonl(path: Path) -> dict:
+    """key -> row of every complete line (a line cut short by an interruption is ignored)."""
+    rows = {}
+    if not path.exists():
+        return rows
+    with open(path, encoding="utf-8") as fh:
+        for line in fh:
+            try:
+                entry = json.loads(line)
+            except json.JSONDecodeError:
+                continue
+            if isinstance(entry, dict) and isinstance(entry.get("key"), str) and isinstance(entry.get("row"), dict):
+                rows[entry["key"]] = entry["row"]
+    return rows
+
+
+def finite(value):
+    """``value``, or None for a non-finite float (a table holds no NaN)."""
+    if isinstance(value, float) and not math.isfinite(value):
+        return None
+    return value
