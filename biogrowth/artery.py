@@ -34,13 +34,32 @@ def check_name(name, key, commas: bool = False) -> str:
     return name
 
 
+def opening_angle_eigenstrain(alpha) -> float:
+    """The constant circumferential eigenstrain of an opening angle ``alpha`` (degrees; MODEL.md §12):
+    the stress-free sector closed into a ring by ``theta = k Theta``, ``k = 2 pi / (2 pi - alpha)``,
+    is ``omega2 = -ln k = ln(1 - alpha / 360)``."""
+    return math.log1p(-alpha / 360.0)
+
+
+#: the largest opening angle accepted (degrees): its eigenstrain is ``-MAX_EIGENSTRAIN``
+MAX_OPENING_ANGLE = 360.0 * -math.expm1(-MAX_EIGENSTRAIN)
+
+
 class Layer:
-    """One wall layer ``inner_radius <= R <= outer_radius`` (mm) with one law of each kind."""
+    """One wall layer ``inner_radius <= R <= outer_radius`` (mm) with one law of each kind.
+
+    ``opening_angle`` (degrees, ``0 <= alpha < 360``) describes residual stress the way it is
+    measured: the layer's stress-free state is a sector of angle ``360 - alpha`` whose radii are
+    ``inner_radius``, ``outer_radius``, closed into the ring (MODEL.md §12). It is exactly the
+    constant eigenstrain ``omega2 = ln(1 - alpha / 360)`` (:func:`opening_angle_eigenstrain`), so a
+    layer takes either an opening angle or an ``omega2``, not both.
+    """
 
     def __init__(self, inner_radius: float, outer_radius: float, elastic: ElasticEnergy,
                  growth_energy: GrowthEnergy, dissipation: DissipationPotential,
                  omega1: EigenstrainField | float | dict = 0.0,
-                 omega2: EigenstrainField | float | dict = 0.0, name: str = "layer"):
+                 omega2: EigenstrainField | float | dict | None = None, name: str = "layer",
+                 opening_angle: float | None = None):
         name = check_name(name, "layer name")
         lo, hi = RADIUS_RANGE
         a = check_number(inner_radius, "inner_radius", gt=0, unit="mm")
@@ -70,8 +89,24 @@ class Layer:
             self.omega1 = as_eigenstrain(omega1)
         except InvalidInputError as err:
             raise InvalidInputError(f"eigenstrain.omega1: {err}", key="eigenstrain.omega1") from None
+        self.opening_angle = None
+        if opening_angle is not None:
+            if omega2 is not None:
+                raise InvalidInputError(
+                    f"layer {name!r}: opening_angle = {short_repr(opening_angle)} and eigenstrain.omega2 = "
+                    f"{short_repr(omega2)} both give the circumferential eigenstrain; give one of them "
+                    "(an opening angle alpha is omega2 = ln(1 - alpha/360))", key="opening_angle")
+            self.opening_angle = check_number(
+                opening_angle, "opening_angle", ge=0, lt=360, unit="degrees",
+                hint="the angle of the stress-free sector's gap: 0 for a stress-free ring")
+            if self.opening_angle > MAX_OPENING_ANGLE:
+                raise InvalidInputError(
+                    f"layer {name!r}: opening_angle = {self.opening_angle:g} degrees closes a sector of "
+                    f"{360 - self.opening_angle:.3g} degrees into a ring; at most {MAX_OPENING_ANGLE:.2f} "
+                    f"degrees (a hoop eigenstrain of -{MAX_EIGENSTRAIN:g}) is accepted", key="opening_angle")
+            omega2 = opening_angle_eigenstrain(self.opening_angle)
         try:
-            self.omega2 = as_eigenstrain(omega2)
+            self.omega2 = as_eigenstrain(0.0 if omega2 is None else omega2)
         except InvalidInputError as err:
             raise InvalidInputError(f"eigenstrain.omega2: {err}", key="eigenstrain.omega2") from None
         self.name = name

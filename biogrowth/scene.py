@@ -116,6 +116,9 @@ class LayerModel(_Strict):
     growth_energy: dict = Field(description="a growth energy: {law: quadratic, kappa_g, kappa_hat}")
     dissipation: dict = Field(description="a dissipation potential: {law: quadratic, K}")
     eigenstrain: EigenstrainModel = EigenstrainModel()
+    opening_angle: Num | None = Field(
+        None, ge=0, lt=360, description="degrees: the stress-free state is a sector of angle 360 - opening_angle "
+                                        "with this layer's radii (MODEL.md §12); not with eigenstrain.omega2")
 
     @field_validator("name")
     @classmethod
@@ -134,10 +137,11 @@ class LayerModel(_Strict):
             return v.model_dump() if isinstance(v, LinearFieldModel) else v
         laws = {kind: build_law(kind, getattr(self, kind), f"{where}.{kind}")
                 for kind in ("elastic", "growth_energy", "dissipation")}
+        omega2 = field(self.eigenstrain.omega2) if "omega2" in self.eigenstrain.model_fields_set else None
         try:
             return Layer(self.inner_radius, self.outer_radius, laws["elastic"], laws["growth_energy"],
-                         laws["dissipation"], field(self.eigenstrain.omega1), field(self.eigenstrain.omega2),
-                         self.name)
+                         laws["dissipation"], field(self.eigenstrain.omega1), omega2, self.name,
+                         self.opening_angle)
         except InvalidInputError as err:
             text = str(err).removeprefix(f"layer {self.name!r}: ")     # the path names the layer
             raise InvalidInputError(_at(where, InvalidInputError(text, key=err.key)), key=err.key) from None
@@ -295,6 +299,10 @@ def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset
         "dissipation": law_to_scene(layer.dissipation),
         "eigenstrain": {"omega1": layer.omega1.to_scene(), "omega2": layer.omega2.to_scene()},
     } for layer in artery]
+    for layer, entry in zip(artery, layers):      # an opening angle is its own omega2 (MODEL.md §12)
+        if layer.opening_angle is not None:
+            del entry["eigenstrain"]["omega2"]
+            entry["opening_angle"] = layer.opening_angle
     try:
         run = RunModel(**run).model_dump()
     except ValidationError as err:
