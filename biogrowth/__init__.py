@@ -12,6 +12,7 @@ from .errors import BiogrowthError, GrowthRunawayError, InvalidInputError, NoEqu
 from .history import History, State
 from .protocol import Protocol
 from .registry import register_law
+from .residual import ResidualStress, Sector, opening_angle, residual_stress
 from .scene import Scene, load_scene, run_scene
 from .simulation import METHODS, Simulation
 from .studies import CalibrationResult, SweepResult, calibrate, latin_hypercube, sweep
@@ -25,4 +26,5 @@ __all__ = [
     "Protocol", "Simulation", "Scene", "register_law", "METHODS", "History", "State", "load_scene", "run_scene",
     "BiogrowthError", "InvalidInputError", "NoEquilibriumError", "SolverError", "GrowthRunawayError",
     "sweep", "latin_hypercube", "SweepResult", "calibrate", "CalibrationResult",
+    "opening_angle", "residual_stress", "ResidualStress", "Sector",
 ]

@@ -2,7 +2,7 @@
 from __future__ import annotations
 
 import json
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -48,10 +48,17 @@ def lagrange(nodes, x):
 
 @dataclass(frozen=True)
 class State:
-    """One accepted state. Field arrays are per node (``R``), scalars are per unit length."""
+    """One accepted state. Field arrays are per node (``R``), scalars are per unit length.
+
+    ``model`` is the :class:`~biogrowth.mechanics.Model` whose nodes the fields live on and
+    ``variant`` the state's variant in it (what :func:`biogrowth.opening_angle` needs; None for a
+    state loaded from a file).
+    """
 
     values: dict
     layer_thickness: dict
+    model: object = field(default=None, repr=False, compare=False)
+    variant: int = field(default=0, repr=False, compare=False)
 
     def __getitem__(self, name):
         return self.values[name]
@@ -71,7 +78,8 @@ class History:
     its collocation polynomial (the polynomial through the step's start and its stages).
     """
 
-    def __init__(self, R, layers, slices, meta=None):
+    def __init__(self, R, layers, slices, meta=None, model=None, variant=0):
+        self.model, self.variant = model, int(variant)      # as for State (None once loaded from a file)
         self.R = np.asarray(R, dtype=float)
         self.R.setflags(write=False)
         self.layers = list(layers)
@@ -113,9 +121,12 @@ class History:
                 a = np.array([e[1] for e in entries], dtype=int)
             elif name == "step":
                 a = np.array([e[2] for e in entries], dtype=int)
+            elif name == "opening_angle":            # on request: the cut state of every state (MODEL.md §12)
+                from .residual import opening_angle
+                a = np.array(opening_angle(self), dtype=float)
             else:
-                raise KeyError(f"no quantity {name!r}; known: {sorted(QUANTITIES)} and "
-                               f"{['thickness:' + n for n in self.layers]}")
+                raise KeyError(f"no quantity {name!r}; known: {sorted(QUANTITIES)}, "
+                               f"{['thickness:' + n for n in self.layers]} and 'opening_angle' (computed on request)")
             a.setflags(write=False)
             self._cache = {k: v for k, v in self._cache.items() if k[1:] == key[1:]}
             self._cache[key] = a

@@ -24,6 +24,7 @@ from .artery import MAX_LAYERS, Artery, Layer, check_name
 from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
                      one_line, short_repr)
 from .registry import build_law, first_error, law_to_scene, suggest
+from .residual import opening_angle
 from .protocol import Protocol
 from .simulation import METHODS, Simulation
 
@@ -194,6 +195,8 @@ class RunModel(_Strict):
         "auto", description="GLL nodes per layer, one count per layer, or 'auto': the fewest whose "
                             "spatial error is below rtol/10 (Simulation.choose_nodes)")
     method: StrictStr = Field("collocation", description="time integrator: " + ", ".join(sorted(METHODS)))
+    opening_angle: StrictBool = Field(False, description="also report the opening angle of the cut state (degrees, "
+                                                         "MODEL.md §12) at each output and at the steady state")
 
     @field_validator("method")
     @classmethod
@@ -491,6 +494,12 @@ def summarize(scene: Scene, sim: Simulation, history, steady=None) -> dict:
                                       "g_outer": float(steady["g"][s.stop - 1])}
                          for layer, s in zip(scene.artery, slices)}
         out["steady_state"] = row
+    if scene.run.opening_angle:                   # the cut states of the outputs in one solve (MODEL.md §12)
+        states = [history.state(int(np.flatnonzero(history.t == t)[-1])) for t in scene.run.output_times]
+        for row, angle in zip(outputs, opening_angle(states) if states else []):
+            row["opening_angle"] = float(angle)
+        if steady is not None:
+            out["steady_state"]["opening_angle"] = opening_angle(steady)
     out["solver"] = {"method": sim.method, "nodes_per_layer": list(sim.model.nodes_per_layer),
                      "rtol": sim.rtol, "steps": sim.steps, "wall_s": sim.wall_time}
     return out

@@ -113,7 +113,7 @@ class Simulation:
         #: one History per variant; ``history`` is the only one when there is one variant
         self.histories = [History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
                                   meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer,
-                                        "output_times": self.output_times}) for _ in range(V)]
+                                        "output_times": self.output_times}, model=m, variant=v) for v in range(V)]
         self.history = self.histories[0] if V == 1 else None
         self.t = 0.0
         # the state of every variant: g's degrees of freedom (V, n_dof), the bookkeeping (V, 4), (s, lam)
@@ -201,7 +201,7 @@ class Simulation:
                 raise SolverError(f"non-finite {', '.join(bad)} at t = {t:g}{variant}; the history up to the last "
                                   f"good state is kept", time=t, history=self.history,
                                   variants=[k // len(times)] if self.variants > 1 else None)
-            out.append(State(values, thick))
+            out.append(State(values, thick, m, k // len(times)))
         return out
 
     def _record(self, states, step=-1):

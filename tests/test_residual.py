@@ -94,3 +94,265 @@ def test_scene_opening_angle_errors_name_the_key():
         load_scene(d)
     d["layers"][0]["opening_angle"] = 160.0
     assert load_scene(d).artery.layers[0].opening_angle == 160.0
+
+
+# ---------------------------------------------------------------------------------- the cut state
+# Tolerances: the discrete fields are exact to rounding for these smooth profiles at 16 nodes per
+# layer (GLL), so the round trip is held to 1e-11 degrees (observed <= 2e-13), the cut conditions
+# computed by quadrature of the returned fields to 1e-11 of their scale (the spectral derivative
+# of r enters: observed ~1e-14..1e-13), pointwise equilibrium by the differentiation matrix to 1e-8.
+# A wrong term in a condition (a missing factor r, a sign) is an O(1) error in them.
+from biogrowth.history import History, State
+from biogrowth.residual import CutState, growth_directions, residual_stress, unloaded
+
+
+def _cut(model, g, guess=None):
+    cut = CutState(model)
+    return cut, cut.solve(growth_directions(np.atleast_2d(g)), model.growth_laws(0.0), guess)
+
+
+def _perturbed(cut, g):
+    return cut.guess(growth_directions(np.atleast_2d(g))) * np.array([0.9, 1.3, 1.1])
+
+
+@pytest.mark.parametrize("alpha", [0.0, 10.0, 90.0, 160.0, 200.0])
+@pytest.mark.parametrize("layers", [1, 2])
+def test_an_ungrown_layer_returns_its_opening_angle(alpha, layers):
+    """The round trip of MODEL.md §12, from the guess (which is exact here) and from a perturbed one."""
+    artery = Artery([media(opening_angle=alpha), adventitia(opening_angle=alpha)][:layers])
+    assert abs(bg.opening_angle(artery) - alpha) <= 1e-11
+    model = Model(artery, 16)
+    g = np.ones(model.grid.size)
+    cut, _ = _cut(model, g)
+    sector = cut.solve(growth_directions(g[None]), model.growth_laws(0.0), _perturbed(cut, g)).take(0)
+    assert abs(sector.opening_angle - alpha) <= 1e-11
+    # the sector is the stress-free state, with the sector's radii
+    assert max(np.abs(getattr(sector, k)).max() for k in ("sigma_rr", "sigma_tt", "sigma_zz")) <= 1e-12
+    np.testing.assert_allclose(sector.r, model.grid.R, rtol=1e-12)
+    assert sector.lam == pytest.approx(1.0, abs=1e-12)
+
+
+def test_uniform_isotropic_growth_returns_zero():
+    model = Model(Artery([media(), adventitia()]), 16)
+    g = np.full(model.grid.size, 1.2)
+    cut, sector = _cut(model, g)
+    again = cut.solve(growth_directions(g[None]), model.growth_laws(0.0), _perturbed(cut, g))
+    for s in (sector, again):
+        assert abs(s.opening_angle[0]) <= 1e-11
+        np.testing.assert_allclose(s.r[0], 1.2 * model.grid.R, rtol=1e-12)
+
+
+@pytest.mark.parametrize("alpha", [10.0, 90.0, 160.0])
+def test_residual_hoop_stress_is_compressive_inside_and_tensile_outside(alpha):
+    for artery in (Artery([media(opening_angle=alpha)]),
+                   Artery([media(opening_angle=alpha), adventitia(opening_angle=alpha)])):
+        ring = residual_stress(artery).ring
+        assert ring.sigma_tt[0] < 0 < ring.sigma_tt[-1]
+        assert abs(ring.sigma_rr[0]) <= 1e-12 and abs(ring.sigma_rr[-1]) <= 1e-12
+        assert ring.opening_angle == 0.0
+
+
+def _two_layer_eigen():
+    return Artery([media(omega1=0.05, omega2={"a": -0.1, "b": 0.12}), adventitia(omega1=-0.03, omega2=0.04)])
+
+
+def _grown(model, amplitude):
+    R = model.grid.R
+    return 1.0 + amplitude * (R - R[0]) / (R[-1] - R[0]) + 0.05 * np.sin(7.0 * R)
+
+
+@pytest.mark.parametrize("artery", [Artery([media()]), _two_layer_eigen()], ids=["media", "two-layer-eigen"])
+@pytest.mark.parametrize("amplitude", [-0.15, 0.1, 0.4])
+def test_the_cut_conditions_hold_by_quadrature_of_the_returned_fields(artery, amplitude):
+    """MODEL.md §12's conditions in their original form -- free faces, Int sigma_tt r dr = 0,
+    Int sigma_zz r dr = 0, and the hoop resultant Int sigma_tt dr = 0 -- and radial equilibrium
+    and incompressibility pointwise, from the returned r and stresses alone (r_R by the
+    differentiation matrices, integrals by the quadrature weights)."""
+    model = Model(artery, 16)
+    g = _grown(model, amplitude)
+    _, sector = _cut(model, g)
+    s = sector.take(0)
+    grid = model.grid
+    r_R = np.concatenate([D @ s.r[sl] for D, sl in zip(grid.D, grid.slices)])
+    stress = np.abs(s.sigma_tt).max()
+    assert stress > 0.1                                   # a stressed cut state: the checks are not vacuous
+    assert abs(s.sigma_rr[0]) <= 1e-12 * stress and abs(s.sigma_rr[-1]) <= 1e-12 * stress
+    for f, weight in ((s.sigma_tt, s.r), (s.sigma_zz, s.r), (s.sigma_tt, 1.0)):
+        assert abs(grid.w @ (f * weight * r_R)) <= 1e-11 * (grid.w @ np.abs(f * weight * r_R))
+    dsig = np.concatenate([D @ s.sigma_rr[sl] for D, sl in zip(grid.D, grid.slices)])
+    np.testing.assert_allclose(dsig, (s.sigma_tt - s.sigma_rr) * r_R / s.r, atol=1e-8 * stress / grid.R[0])
+    k_c = 360.0 / s.angle
+    l_t = s.r / (k_c * grid.R * g * np.exp(model.omega2))
+    l_r = r_R / (g * np.exp(model.omega1))
+    np.testing.assert_allclose(l_r * l_t * s.lam / g, 1.0, rtol=1e-9)
+
+
+def test_the_cut_state_is_the_energy_minimum():
+    """The three conditions are the stationarity of the stored energy in the unknowns: every
+    perturbation of the solution raises it (second order)."""
+    model = Model(_two_layer_eigen(), 16)
+    gd = growth_directions(_grown(model, 0.3)[None])
+    cut = CutState(model)
+    laws = model.growth_laws(0.0)
+    s = cut.solve(gd, laws)
+    q, lam = s.angle / 360.0, s.lam
+    x = np.array([[2.0 * np.log(s.r[0, 0] * q[0]), q[0], lam[0]]])
+
+    def energy(x):
+        m = model
+        a, qq, ll = np.exp(x[0, 0]), x[0, 1], x[0, 2]
+        dvdR = m.grid.R * gd[0].prod(axis=0) * m.E
+        rho2 = a + 2 * qq * (dvdR @ m._QT) / ll
+        e = np.empty((1, 3, m.grid.size))
+        e[0, 1] = 0.5 * np.log(rho2) - np.log(m.grid.R * gd[0, 1]) - m.omega2
+        e[0, 2] = np.log(ll / gd[0, 2])
+        e[0, 0] = -e[0, 1] - e[0, 2]
+        return m.grid.w @ (m.local(e, gd[:, 0], laws).W[0] * dvdR)
+
+    E0 = energy(x)
+    for d in np.eye(3):
+        for h in (1e-3, -1e-3):
+            assert energy(x + h * d * np.maximum(np.abs(x), 1.0)) > E0
+
+
+@pytest.mark.parametrize("law", ["quadratic", "invariant-dependent"])
+def test_the_jacobian_matches_finite_differences(law):
+    from test_growth_energy_invariants import StiffeningGrowthEnergy
+
+    artery = _two_layer_eigen()
+    if law != "quadratic":
+        artery = Artery([Layer(lay.inner_radius, lay.outer_radius, lay.elastic, StiffeningGrowthEnergy(20.0, 0.7),
+                               lay.dissipation, lay.omega1, lay.omega2, lay.name) for lay in artery])
+    model = Model(artery, 12)
+    cut = CutState(model)
+    gd = growth_directions(np.stack([_grown(model, 0.3), _grown(model, -0.1)]))
+    laws = model.growth_laws(0.0)
+    x = cut.guess(gd) * np.array([1.02, 1.1, 0.97])
+    H, scale, _, _, J = cut.residual(gd, x, laws)
+    for j in range(3):
+        h = 1e-6 * np.maximum(np.abs(x[:, j]), 1.0)
+        xp, xm = x.copy(), x.copy()
+        xp[:, j] += h
+        xm[:, j] -= h
+        fd = (cut.residual(gd, xp, laws, False)[0] - cut.residual(gd, xm, laws, False)[0]) / (2 * h[:, None])
+        np.testing.assert_allclose(J[:, :, j], fd, atol=1e-7 * np.abs(J).max())
+
+
+def test_a_batch_is_its_states_and_variants_are_their_own():
+    model = Model(Artery([media(), adventitia()]), 12)
+    g = np.stack([_grown(model, a) for a in (-0.1, 0.0, 0.2, 0.5)])
+    _, batch = _cut(model, g)
+    for k in range(len(g)):
+        _, one = _cut(model, g[k])
+        np.testing.assert_allclose(batch.take(k).r, one.take(0).r, rtol=1e-13)
+        assert batch.opening_angle[k] == pytest.approx(one.opening_angle[0], abs=1e-11)
+    # two variants (a stiffer media in the second): each state solved with its own variant's laws
+    stiff = Artery([Layer(RI, RM, HGO(6.0, 2.36, 0.84, (29.0, -29.0)), QuadraticGrowthEnergy(1.0, 0.0),
+                          QuadraticDissipation(30.0), name="media"), adventitia()])
+    both = Model([Artery([media(), adventitia()]), stiff], 12)
+    gg = np.concatenate([g[2:], g[2:]])
+    _, mixed = _cut(both, gg)
+    _, alone = _cut(Model(stiff, 12), g[2:])
+    np.testing.assert_allclose(mixed.opening_angle[:2], batch.opening_angle[2:], atol=1e-11)
+    np.testing.assert_allclose(mixed.opening_angle[2:], alone.opening_angle, atol=1e-11)
+    assert np.all(np.abs(mixed.opening_angle[2:] - mixed.opening_angle[:2]) > 1e-3)
+
+
+def test_a_wall_that_turns_inside_out_is_a_clear_error():
+    model = Model(Artery([media()]), 16)
+    R = model.grid.R
+    g = 1.0 - 1.0 * (R - R[0])                  # growth falling steeply outwards: the cut wall opens past flat
+    state = State({"g": g, "t": 12.5}, {"media": 0.0}, model)
+    with pytest.raises(bg.NoEquilibriumError, match=r"no cut state for the state at t = 12\.5: the cut wall turns "
+                                                    r"inside out"):
+        bg.opening_angle(state)
+
+
+class _SteppingGrowthEnergy(QuadraticGrowthEnergy):
+    """A growth energy whose stress depends on time (a step at t = 1): the cut state of a state
+    at t uses the laws as they hold just after t."""
+
+    depends_on_invariants = True
+
+    def __init__(self, c):
+        super().__init__(1.0, 0.0)
+        self.c = c
+
+    def energy(self, g, I):
+        return super().energy(g, I) + self.c * (g - 1.0) ** 2 * (I[0] - 3.0)
+
+    def dI(self, g, I):
+        out = np.zeros((9,) + np.shape(g))
+        out[0] = self.c * (g - 1.0) ** 2
+        return out
+
+    def dIdI(self, g, I):
+        return np.zeros((9, 9) + np.shape(g))
+
+    def dgdI(self, g, I):
+        out = np.zeros((9,) + np.shape(g))
+        out[0] = 2.0 * self.c * (g - 1.0)
+        return out
+
+    def breakpoints(self):
+        return [1.0]
+
+    def frozen(self, t):
+        return _SteppingGrowthEnergy(self.c if t < 1.0 else 10.0 * self.c)
+
+
+def test_states_on_both_sides_of_a_law_step_use_their_own_laws():
+    layer = Layer(RI, RM, HGO(3.0, 2.36, 0.84, (29.0, -29.0)), _SteppingGrowthEnergy(0.5),
+                  QuadraticDissipation(30.0), name="media")
+    model = Model(Artery([layer]), 12)
+    g = _grown(model, 0.3)
+    states = [State({"g": g, "t": t}, {"media": 0.0}, model) for t in (0.5, 1.5, 0.7)]
+    angles = bg.opening_angle(states)
+    for t, angle in zip((0.5, 1.5, 0.7), angles):
+        expected = CutState(model).solve(growth_directions(g[None]), model.growth_laws(t)).opening_angle[0]
+        assert angle == pytest.approx(expected, abs=1e-11)
+    assert abs(angles[1] - angles[0]) > 1e-3 and angles[2] == pytest.approx(angles[0], abs=1e-11)
+
+
+# ---------------------------------------------------------------------------------- runs and summaries
+def _quick(name, **run):
+    d = load_scene(name).to_dict()
+    d["run"].update(nodes_per_layer=8, rtol=1e-6, **run)
+    return d
+
+
+def test_summaries_report_the_opening_angle_on_request():
+    from biogrowth.scene import execute
+
+    plain = execute(_quick("media-hgo-kg0.001", steady_state=True))[0]
+    assert all("opening_angle" not in row for row in plain["outputs"]) and "opening_angle" not in plain["steady_state"]
+    summary, history, sim, _ = execute(_quick("media-hgo-kg0.001", steady_state=True, opening_angle=True))
+    for row in summary["outputs"]:
+        k = int(np.flatnonzero(history.t == row["t"])[-1])
+        assert row["opening_angle"] == pytest.approx(bg.opening_angle(history.state(k)), abs=1e-12)
+        assert row["opening_angle"] == pytest.approx(history["opening_angle"][k], abs=1e-12)
+        if row["t"] <= 10.0:                     # ungrown and free of eigenstrain: a stress-free ring
+            assert abs(row["opening_angle"]) <= 1e-10
+        strip = {k: v for k, v in row.items() if k != "opening_angle"}
+        assert strip == next(r for r in plain["outputs"] if r["t"] == row["t"])
+    assert summary["outputs"][-1]["opening_angle"] > 1.0       # growth produced residual stress
+    assert summary["steady_state"]["opening_angle"] == pytest.approx(bg.opening_angle(sim.steady_state()), abs=1e-9)
+
+
+def test_a_run_keeps_an_input_opening_angle_until_growth_starts(tmp_path):
+    from biogrowth.scene import execute
+
+    d = _quick("fig6-two-layers", opening_angle=True, output_times=[5.0, 10.0])
+    d["run"]["end_time"] = 10.0
+    for layer in d["layers"]:
+        layer["opening_angle"] = 160.0
+        layer["eigenstrain"].pop("omega2", None)
+    summary, history, _, scene = execute(d)
+    for row in summary["outputs"]:
+        assert abs(row["opening_angle"] - 160.0) <= 1e-10
+    path = tmp_path / "h.npz"
+    history.save(path)
+    loaded = History.load(path)
+    with pytest.raises(InvalidInputError, match="artery="):
+        bg.opening_angle(loaded)
+    np.testing.assert_allclose(bg.opening_angle(loaded, artery=scene.artery), history["opening_angle"], atol=1e-12)
