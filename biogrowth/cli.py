@@ -259,8 +259,6 @@ def cmd_sweep(args):
         items = [_parse_value(v) for v in value.split(",") if v.strip()]
         overrides[name] = items if "," in value else items[0]
     out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise InvalidInputError(f"--out {str(out)!r} is a file, not a folder; choose another --out")
     if args.workers is not None and args.workers < 1:
         raise InvalidInputError(f"--workers must be >= 1; got {args.workers}")
     if args.batch_size is not None and args.batch_size < 1:

@@ -10,6 +10,12 @@ import argparse
 import io
 import json
 import math
+import os
+import signal
+import subprocess
+import sys
+import threading
+import time
 from concurrent.futures import ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
@@ -22,7 +28,7 @@ from biogrowth.cli import add_sweep_command, parse_params
 from biogrowth.figures import figure4_via_sweep
 from biogrowth.progress import Progress
 from biogrowth.studies import SweepResult, apply_parameters, base_dict, expand_grid, latin_hypercube, resolve_parameter, sweep
-from biogrowth.studies.executors import SerialExecutor, usable_cpus
+from biogrowth.studies.executors import SerialExecutor, make_executor, usable_cpus
 from biogrowth.studies.results import JSONL
 from biogrowth.studies.tasks import task_size
 
@@ -357,3 +363,119 @@ def test_default_workers_follow_the_affinity_mask(monkeypatch):
     assert usable_cpus() == 1
     monkeypatch.setattr(os, "sched_getaffinity", lambda pid: {0, 1, 5})
     assert usable_cpus() == 3
+
+
+# ------------------------------------------------------------------------------ worker processes
+def test_pool_workers_use_one_blas_thread():
+    """threadpoolctl limits every BLAS and OpenMP library a worker has loaded to one thread."""
+    from threadpoolctl import threadpool_info
+
+    pool, owned = make_executor("process", 2, 2)
+    try:
+        infos = [f.result() for f in [pool.submit(threadpool_info) for _ in range(4)]]
+    finally:
+        pool.shutdown()
+    libraries = [lib for info in infos for lib in info]
+    assert libraries and all(lib["num_threads"] == 1 for lib in libraries), libraries
+
+
+def _children(pid) -> list[int]:
+    found = []
+    for entry in os.listdir("/proc"):
+        if entry.isdigit():
+            try:
+                with open(f"/proc/{entry}/stat") as fh:
+                    fields = fh.read().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid:
+                found.append(int(entry))
+    return found
+
+
+def _running(pid) -> bool:
+    try:
+        with open(f"/proc/{pid}/stat") as fh:
+            return fh.read().rsplit(")", 1)[1].split()[0] != "Z"
+    except OSError:
+        return False
+
+
+@pytest.mark.skipif(not os.path.isdir("/proc/self"), reason="reads the process table in /proc")
+def test_pool_workers_exit_when_the_sweep_is_killed(tmp_path):
+    """SIGKILL of ``biogrowth sweep --workers 2``: its workers exit too, and a caller reading the
+    sweep's stdout sees the end of it (the workers held it open, idle, for minutes)."""
+    values = ",".join(f"{1 + k / 1000:.4f}" for k in range(400))
+    proc = subprocess.Popen([sys.executable, "-m", "biogrowth.cli", "sweep", BASE, "--param", f"kappa_g={values}",
+                             "--workers", "2", "--batch-size", "1", "--out", str(tmp_path)],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    workers = []
+    try:
+        deadline = time.monotonic() + 120               # running: the first task's row is written
+        while not ((tmp_path / JSONL).exists() and (tmp_path / JSONL).stat().st_size) and proc.poll() is None \
+                and time.monotonic() < deadline:
+            time.sleep(0.05)
+        workers = _children(proc.pid)
+        assert len(workers) == 2 and proc.poll() is None, "the sweep's pool did not start"
+        proc.send_signal(signal.SIGKILL)
+        reader = threading.Thread(target=proc.stdout.read, daemon=True)
+        reader.start()
+        reader.join(timeout=30)
+        assert not reader.is_alive(), "stdout stayed open after the sweep was killed"
+        deadline = time.monotonic() + 30
+        while any(_running(w) for w in workers) and time.monotonic() < deadline:
+            time.sleep(0.05)
+        assert not any(_running(w) for w in workers), "pool workers outlived the sweep"
+    finally:
+        for pid in [proc.pid] + [w for w in workers if _running(w)]:
+            try:
+                os.kill(pid, signal.SIGKILL)
+            except ProcessLookupError:
+                pass
+        proc.wait()
+
+
+# ------------------------------------------------------------------------------ wrong input, whole or in part
+def test_a_sweep_wrong_as_a_whole_is_refused_before_its_first_variant(tmp_path, capsys):
+    """Values set in every variant that break the base scene: one error, nothing run or written."""
+    counting = Counting()
+    for overrides, words in (({"run.end_time": 11.0}, "run.output_times must lie in [0, end_time = 11]"),
+                             ({"run.end_time": "abc"}, "run.end_time: must be a number; got 'abc'")):
+        with pytest.raises(InvalidInputError, match=r"make the base scene invalid: " + words.replace("[", r"\[")):
+            sweep(BASE, {"kappa_g": [1.0, 2.0]}, executor=counting, overrides=overrides, out=tmp_path / "o")
+    assert counting.calls == 0 and not (tmp_path / "o").exists()
+    from biogrowth.cli import main
+    for value in ("11", "abc"):
+        assert main(["sweep", BASE, "--param", "kappa_g=1,2", "--set", f"run.end_time={value}",
+                     "--out", str(tmp_path / "cli"), "--workers", "1"]) == 2
+        err = capsys.readouterr().err
+        assert err.count("\n") == 1 and "make the base scene invalid" in err and "run.end_time" in err
+    assert not (tmp_path / "cli").exists()
+
+
+def test_wrong_sweep_arguments_are_input_errors(tmp_path):
+    """A file as ``out``, a folder that cannot be made, a step that is not a number."""
+    afile = tmp_path / "afile"
+    afile.write_text("mine\n")
+    for out, words in ((afile, "is a file, not a folder"), (afile / "sub", "cannot be created")):
+        with pytest.raises(InvalidInputError, match=words):
+            sweep(BASE, {"kappa_g": [1.0]}, executor="serial", overrides=FAST, out=out)
+    assert afile.read_text() == "mine\n"
+    for step, words in (("x", "sensitivity_step must be a number; got 'x'"), (0.0, "sensitivity_step must be > 0 and < 1; got 0"),
+                        (1.5, "sensitivity_step must be > 0 and < 1; got 1.5"), (float("nan"), "must be a finite number")):
+        with pytest.raises(InvalidInputError, match=words):
+            sweep(BASE, {"kappa_g": [1.0]}, executor="serial", overrides=FAST, sensitivities=True,
+                  sensitivity_step=step)
+
+
+def test_a_damaged_line_in_sweep_jsonl_is_run_again(tmp_path):
+    """Bytes that are not UTF-8 (a disk error, another program) spoil their line only."""
+    samples = [{"kappa_g": v} for v in (100.0, 1.0)]
+    first = sweep(BASE, samples, executor="serial", out=tmp_path, overrides=FAST, progress=False)
+    lines = (tmp_path / JSONL).read_bytes().splitlines(keepends=True)
+    (tmp_path / JSONL).write_bytes(lines[0] + b'{"key": "\xff\xfe", "row": {}}\n' + lines[1][:20] + b"\xff")
+    counting = Counting()
+    again = sweep(BASE, samples, executor=counting, out=tmp_path, overrides=FAST, progress=False)
+    assert counting.calls == 1 and again.skipped == 1
+    assert again.column("t11.thickness") == first.column("t11.thickness")
+    assert len(SweepResult.read(tmp_path)) == 2

@@ -2,10 +2,10 @@
 ``concurrent.futures.Executor`` (a Dask ``distributed`` client too), and how many workers."""
 from __future__ import annotations
 
-import contextlib
-import ctypes
 import os
-from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor, wait
+import threading
+import time
+from concurrent.futures import Executor, Future, ProcessPoolExecutor, ThreadPoolExecutor
 
 import numpy as np
 
@@ -26,46 +26,49 @@ class SerialExecutor(Executor):
         return fut
 
 
-#: the worker processes a sweep starts use one BLAS / OpenMP thread each: the workers themselves use
-#: the cores (2 workers with 2 OpenBLAS threads each on a 2-core machine took 2.5x the time of 2
-#: single-threaded ones; one process gains nothing from the second thread). A value the user set wins.
-WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "MKL_NUM_THREADS": "1"}
-#: the thread-count setters of the OpenBLAS builds numpy and scipy ship (and of a plain OpenBLAS)
-OPENBLAS_SETTERS = ("scipy_openblas_set_num_threads64_", "scipy_openblas_set_num_threads", "openblas_set_num_threads",
-                    "openblas_set_num_threads64_")
+#: thread counts a user may set for the numeric libraries; when one is set, workers keep it
+THREAD_VARIABLES = ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS")
+#: how often a worker checks that the process that started it is still there (seconds)
+PARENT_CHECK_S = 0.2
 
 
-@contextlib.contextmanager
-def _single_threaded_libraries():
-    saved = {k: os.environ.get(k) for k in WORKER_ENV}
-    os.environ.update({k: v for k, v in WORKER_ENV.items() if saved[k] is None})
+def start_worker(sweep_pid: int):
+    """Set up a worker process of a sweep's pool (its ``initializer``; ``sweep_pid`` started the pool).
+
+    * One BLAS / OpenMP thread (``threadpoolctl``) for every library loaded, forked or spawned:
+      the workers themselves use the cores (2 workers with 2 OpenBLAS threads each on a 2-core
+      machine took 2.5x the time of 2 single-threaded ones). A count the user set in the
+      environment (:data:`THREAD_VARIABLES`) is kept.
+    * A worker exits when the process that started it dies (killed, even by SIGKILL): it would
+      otherwise idle on, holding the parent's stdout and stderr, and a caller reading them waits.
+      It watches its parent (the sweep, or the fork server that started it for the sweep).
+    """
+    from threadpoolctl import threadpool_limits
+
+    if not any(os.environ.get(k) for k in THREAD_VARIABLES):
+        threadpool_limits(1)
+    parent = os.getppid()
+    if parent != sweep_pid and not _alive(sweep_pid):
+        os._exit(1)                                 # the sweep died before this worker started
+
+    def watch():
+        while os.getppid() == parent:
+            time.sleep(PARENT_CHECK_S)
+        os._exit(1)                                 # orphaned: nobody will read what we compute
+
+    threading.Thread(target=watch, name="biogrowth-parent-watch", daemon=True).start()
+
+
+def _alive(pid: int) -> bool:
+    if os.name != "posix":                          # (signal 0 would terminate it on Windows)
+        return True
     try:
-        yield
-    finally:
-        for k, v in saved.items():
-            if v is None:
-                os.environ.pop(k, None)
-
-
-def _limit_blas_threads():
-    """In a worker: one thread for every OpenBLAS already loaded (a forked worker inherits the parent's
-    libraries, which read OPENBLAS_NUM_THREADS only when they were loaded). Linux only (it reads
-    /proc/self/maps); elsewhere the workers are spawned and read :data:`WORKER_ENV`."""
-    if os.environ.get("OPENBLAS_NUM_THREADS", "1") != "1":
-        return                                      # the user asked for threads
-    try:
-        with open("/proc/self/maps", encoding="utf-8") as f:
-            paths = {line.split()[-1] for line in f if "openblas" in line.lower() and "/" in line}
-    except OSError:
-        return
-    for path in paths:
-        try:
-            lib = ctypes.CDLL(path)
-        except OSError:
-            continue
-        setter = next((getattr(lib, name) for name in OPENBLAS_SETTERS if hasattr(lib, name)), None)
-        if setter is not None:
-            setter(1)
+        os.kill(pid, 0)
+    except ProcessLookupError:
+        return False
+    except PermissionError:
+        pass
+    return True
 
 
 def usable_cpus() -> int:
@@ -86,12 +89,7 @@ def make_executor(executor, workers, n_tasks):
     if executor == "serial" or (executor is None and (workers == 1 or n_tasks <= 1)):
         return SerialExecutor(), True
     if executor is None or executor == "process":
-        with _single_threaded_libraries():          # spawned workers read it when they import numpy
-            pool = ProcessPoolExecutor(max_workers=n, initializer=_limit_blas_threads)
-            # start every worker now, while the environment says so: n tasks at once (a finished one
-            # would let a spawning pool reuse its worker instead of starting the next)
-            wait([pool.submit(_limit_blas_threads) for _ in range(n)])
-        return pool, True
+        return ProcessPoolExecutor(max_workers=n, initializer=start_worker, initargs=(os.getpid(),)), True
     if executor == "thread":
         return ThreadPoolExecutor(max_workers=n), True
     if isinstance(executor, Executor):

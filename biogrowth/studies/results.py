@@ -6,10 +6,12 @@ import difflib
 import io
 import json
 import math
+import os
 from pathlib import Path
 
 import numpy as np
 
+from ..errors import InvalidInputError
 from ..files import atomic_text
 
 #: the file names a sweep writes into its ``out`` folder
@@ -102,19 +104,59 @@ def _cell(value):
 
 
 def read_jsonl(path: Path) -> dict:
-    """key -> row of every complete line (a line cut short by an interruption is ignored)."""
+    """key -> row of every complete line; a line cut short by an interruption, or damaged (not
+    UTF-8, not JSON), is ignored, so its variant runs again."""
     rows = {}
-    if not path.exists():
+    try:
+        data = path.read_bytes()
+    except FileNotFoundError:
         return rows
-    with open(path, encoding="utf-8") as fh:
-        for line in fh:
-            try:
-                entry = json.loads(line)
-            except json.JSONDecodeError:
-                continue
-            if isinstance(entry, dict) and isinstance(entry.get("key"), str) and isinstance(entry.get("row"), dict):
-                rows[entry["key"]] = entry["row"]
+    except OSError as err:
+        raise InvalidInputError(f"{str(path)!r} cannot be read ({err.strerror}); choose another out "
+                                "or resume=False") from None
+    for line in data.splitlines():
+        try:
+            entry = json.loads(line.decode("utf-8"))
+        except (UnicodeDecodeError, json.JSONDecodeError):
+            continue
+        if isinstance(entry, dict) and isinstance(entry.get("key"), str) and isinstance(entry.get("row"), dict):
+            rows[entry["key"]] = entry["row"]
     return rows
+
+
+def output_folder(out) -> Path:
+    """A sweep's ``out`` folder, created if missing; :class:`InvalidInputError` if it cannot be."""
+    out = Path(out)
+    if out.exists() and not out.is_dir():
+        raise InvalidInputError(f"out {str(out)!r} is a file, not a folder; choose another out")
+    try:
+        out.mkdir(parents=True, exist_ok=True)
+    except OSError as err:
+        raise InvalidInputError(f"out {str(out)!r} cannot be created ({err.strerror}); choose another out") from None
+    return out
+
+
+class RowLog:
+    """``sweep.jsonl`` opened for appending (``resume``) or anew: one durable line per finished row."""
+
+    def __init__(self, path: Path, resume: bool):
+        if resume and path.exists() and path.stat().st_size:
+            with open(path, "rb") as fh:
+                fh.seek(-1, os.SEEK_END)
+                cut = fh.read(1) != b"\n"              # a line cut short by an interruption stays alone
+        else:
+            cut = False
+        self.file = open(path, "ab" if resume else "wb")
+        if cut:
+            self.file.write(b"\n")
+
+    def write(self, key, row):
+        self.file.write((json.dumps({"key": key, "row": row}) + "\n").encode())
+        self.file.flush()
+        os.fsync(self.file.fileno())
+
+    def close(self):
+        self.file.close()
 
 
 def finite(value):

@@ -26,21 +26,32 @@ from __future__ import annotations
 import hashlib
 import json
 import math
-import os
 from concurrent.futures import FIRST_COMPLETED, wait
-from pathlib import Path
 
-from ..errors import BiogrowthError, InvalidInputError, one_line
+from ..errors import BiogrowthError, InvalidInputError, check_number, one_line
 from ..files import atomic_text
 from ..progress import Progress
 from . import designs
 from .executors import SerialExecutor, make_executor
 from .parameters import apply_resolved, base_dict, resolve_parameter
-from .results import BASE, CSV, JSONL, SweepResult, finite, read_jsonl
+from .results import BASE, CSV, JSONL, RowLog, SweepResult, finite, output_folder, read_jsonl
 from .tasks import check_batch_size, run_batch, task_size
 
 #: outputs whose sensitivities ``sweep(..., sensitivities=True)`` reports (suffixes of the columns)
 SENSITIVITY_OUTPUTS = ("thickness", "g_inner", "g_outer", "r_i")
+
+
+def _check_base(base: dict):
+    """The values set in every variant must give a valid scene with the base alone: a sweep that
+    is wrong as a whole is refused before its first variant, not run as rows that all fail."""
+    from ..scene import load_scene
+
+    try:
+        load_scene(base)
+    except InvalidInputError as err:
+        text = str(err).removeprefix("invalid scene: ").removeprefix("(scene): ")
+        raise InvalidInputError(f"the values set in every variant (overrides, --set) make the base scene invalid: "
+                                f"{text}", key=err.key) from None
 
 
 def _hash(obj) -> str:
@@ -89,6 +100,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
     resolved = {n: resolve_parameter(base, n) for n in list(fixed) + names}
     if fixed:
         base = apply_resolved(base, [resolved[n] for n in fixed], fixed)
+        _check_base(base)
     if sensitivities is True:
         sens_names = names
     elif sensitivities:
@@ -98,9 +110,8 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
             raise InvalidInputError(f"sensitivities to {unknown} asked for, but they are not swept ({names})")
     else:
         sens_names = []
-    h = float(sensitivity_step)
-    if sens_names and not (0 < h < 1):
-        raise InvalidInputError(f"sensitivity_step must be in (0, 1); got {h!r}")
+    h = check_number(sensitivity_step, "sensitivity_step", gt=0, lt=1,
+                     hint="a relative step such as 0.01 (the default)")
     suffixes = tuple(sensitivity_outputs or SENSITIVITY_OUTPUTS)
 
     # every variant's scene (and its perturbed scenes), keyed by hash; identical scenes run once
@@ -136,8 +147,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
 
     stored = {}
     if out is not None:
-        out = Path(out)
-        out.mkdir(parents=True, exist_ok=True)
+        out = output_folder(out)
         if resume:
             stored = read_jsonl(out / JSONL)
         atomic_text(out / BASE, json.dumps(base, indent=2) + "\n")
@@ -161,20 +171,11 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
     bar = Progress(len(todo), enabled=progress)
     log = None
     if out is not None:
-        log = open(out / JSONL, "a+" if resume else "w", encoding="utf-8")
-        log.seek(0, os.SEEK_END)
-        if log.tell() > 0:
-            log.seek(log.tell() - 1)
-            last = log.read(1)
-            log.seek(0, os.SEEK_END)
-            if last != "\n":
-                log.write("\n")                    # a line cut short by an interruption stays alone
+        log = RowLog(out / JSONL, resume)
 
     def write(k):
         if log is not None and persist.get(k, True):
-            log.write(json.dumps({"key": plans[k][0], "row": rows[k]}) + "\n")
-            log.flush()
-            os.fsync(log.fileno())
+            log.write(plans[k][0], rows[k])
 
     for k in sorted(k for k in rows if k in persist):
         write(k)
