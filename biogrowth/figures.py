@@ -135,12 +135,47 @@ def fig7(run, plt):
     return fig
 
 
+# ---------------------------------------------------------------------------- residual stress (MODEL.md §12)
+#: hypertension runs whose opening angle is followed (isotropic growth)
+OPENING = {"HGO, $\\kappa_g$ = 100 kPa": "media-hgo-kg0.1", "HGO, $\\kappa_g$ = 1 kPa": "media-hgo-kg0.001",
+           "neo-Hookean, $\\kappa_g$ = 100 kPa": "media-neohookean-kg0.1",
+           "neo-Hookean, $\\kappa_g$ = 1 kPa": "media-neohookean-kg0.001", "two layers (HGO)": "fig6-two-layers"}
+#: walls whose residual hoop stress is compared before and after growth
+BEFORE_AFTER = {"no eigenstrain": "media-hgo-kg0.001", "$\\omega_2 = -1.9 + 1.54 R$": "fig7-omega2-linear"}
+
+
+def residual_stress(run, plt):
+    """The opening angle through the hypertension runs, the residual hoop stress of the unloaded ring
+    before (t = 10) and after growth (t = 20), and the grown wall's ring and opened sector to scale."""
+    from .plotting import plot_opened_sector, plot_opening_angle
+    from .residual import residual_stress as unload_and_cut
+
+    fig, axes = plt.subplots(1, 3, figsize=(16, 4.6), constrained_layout=True)
+    plot_opening_angle({label: run(name) for label, name in OPENING.items()}, ax=axes[0])
+    axes[0].set_title("opening angle through hypertension (isotropic growth)")
+    for (label, name), c in zip(BEFORE_AFTER.items(), plt.cm.tab10.colors):
+        h = run(name)
+        for t, style, when in ((10, "--", "before growth"), (20, "-", "grown")):
+            ring = unload_and_cut(h.state(_index(h, t))).ring
+            axes[1].plot(ring.R, ring.sigma_tt, style, marker=".", color=c, label=f"{label}, t = {t} ({when})")
+    axes[1].axhline(0.0, color="0.7", lw=0.8)
+    axes[1].set(xlabel="referential radius $R$ (mm)", ylabel="residual hoop stress $\\sigma_{\\theta\\theta}$ (kPa)",
+                title="the unloaded ring, before and after growth")
+    axes[1].legend(fontsize=7)
+    h = run(BEFORE_AFTER["no eigenstrain"])
+    plot_opened_sector(h.state(_index(h, 20)), ax=axes[2])
+    axes[2].set_title("grown ($\\kappa_g$ = 1 kPa, t = 20): ring and opened sector")
+    fig.suptitle("Residual stress: the opening angle of the cut wall (MODEL.md §12)")
+    return fig
+
+
 def scenes_of(figure: str) -> list[str]:
     """The built-in scenes behind one figure."""
     return {"fig1": list(SINGLE.values()), "fig1-literal": list(LITERAL.values()),
             "fig2": list(SINGLE.values()), "fig3": list(SINGLE.values()),
             "fig4": sorted({n for cases in FIG4.values() for n in cases.values()}),
-            "fig5": ["fig5-kappa-step"], "fig6": ["fig6-two-layers"], "fig7": list(FIG7.values())}[figure]
+            "fig5": ["fig5-kappa-step"], "fig6": ["fig6-two-layers"], "fig7": list(FIG7.values()),
+            "residual-stress": sorted(set(OPENING.values()) | set(BEFORE_AFTER.values()))}[figure]
 
 
 def _history(name):
@@ -149,7 +184,7 @@ def _history(name):
 
 
 FIGURES = {"fig1": fig1, "fig1-literal": fig1_literal, "fig2": fig2, "fig3": fig3, "fig4": fig4,
-           "fig5": fig5, "fig6": fig6, "fig7": fig7}
+           "fig5": fig5, "fig6": fig6, "fig7": fig7, "residual-stress": residual_stress}
 
 
 def make_figures(out, names=None, progress=print, workers=None) -> list[Path]:

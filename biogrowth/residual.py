@@ -62,7 +62,9 @@ class Sector:
         return 360.0 - self.angle
 
     def take(self, k) -> Sector:
-        return _take(self, k)
+        one = _take(self, k)
+        one.R = self.R                      # the nodes are shared, not batched
+        return one
 
 
 def growth_directions(g) -> np.ndarray:

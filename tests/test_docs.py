@@ -6,7 +6,8 @@
   and every ``#anchor`` to an existing heading;
 * the copied statements table in ``docs/reproducing.md`` equals the one in ``docs/formulation.md``,
   and that page names every scene behind the figures;
-* the code of the tutorial and of the how-to runs as written (the how-to's contract test too).
+* the code of the tutorial, of the residual-stress page and of the how-to runs as written (the how-to's
+  contract test too).
 """
 from __future__ import annotations
 
@@ -265,6 +266,8 @@ def doc_runs(tmp_path_factory):
     runs = {}
     tutorial = tmp_path_factory.mktemp("tutorial")
     runs["tutorial"] = [[sys.executable, str(_materialise(DOCS / "tutorial.md", tutorial))]], tutorial
+    residual = tmp_path_factory.mktemp("residual-stress")
+    runs["residual-stress"] = [[sys.executable, str(_materialise(DOCS / "residual-stress.md", residual))]], residual
     howto = tmp_path_factory.mktemp("howto")
     target = howto / "tests" / "constitutive"
     target.mkdir(parents=True)
@@ -301,7 +304,7 @@ def doc_runs(tmp_path_factory):
             proc.kill()
 
 
-@pytest.mark.parametrize("key", ["tutorial", "howto", "howto-contract"])
+@pytest.mark.parametrize("key", ["tutorial", "residual-stress", "howto", "howto-contract"])
 def test_the_pages_code_runs(doc_runs, key):
     code, out = doc_runs(key)
     assert code == 0, f"the code of docs/{key} failed:\n{out[-4000:]}"

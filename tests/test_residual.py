@@ -356,3 +356,30 @@ def test_a_run_keeps_an_input_opening_angle_until_growth_starts(tmp_path):
     with pytest.raises(InvalidInputError, match="artery="):
         bg.opening_angle(loaded)
     np.testing.assert_allclose(bg.opening_angle(loaded, artery=scene.artery), history["opening_angle"], atol=1e-12)
+
+
+# ---------------------------------------------------------------------------------- pictures
+def test_residual_stress_plots_draw_on_given_axes_and_keep_the_backend():
+    import matplotlib
+    import matplotlib.pyplot as plt
+
+    from biogrowth.plotting import plot_opened_sector, plot_opening_angle, plot_residual_stress
+
+    backend = matplotlib.get_backend()
+    artery = Artery([media(opening_angle=160.0), adventitia(opening_angle=160.0)])
+    residual = residual_stress(artery)
+    assert residual.opening_angle == pytest.approx(160.0, abs=1e-11)
+    fig, axes = plt.subplots(1, 2)
+    assert plot_residual_stress(residual, ax=axes[0]) is fig
+    assert plot_opened_sector(artery, ax=axes[1]) is fig
+    for ax in axes:
+        assert "(" in ax.get_xlabel() and "(" in ax.get_ylabel()
+    alone = plot_opened_sector(residual)
+    assert alone is not fig and len(alone.axes) == 1
+    history = bg.scene.execute(_quick("media-hgo-kg0.1", end_time=11.0, output_times=[5.0, 11.0]))[1]
+    curve = plot_opening_angle({"kappa_g = 100 kPa": history})
+    line = curve.axes[0].lines[0]
+    np.testing.assert_array_equal(line.get_ydata(), history["opening_angle"])
+    assert "(degrees)" in curve.axes[0].get_ylabel()
+    plt.close("all")
+    assert matplotlib.get_backend() == backend
