@@ -229,9 +229,9 @@ class Collocation:
         Y = self.y[:, None, :] + Z @ np.swapaxes(dydu, 1, 2) + (self.c * h)[None, :, None] * dydt[:, None, :]
         return Z, Y
 
-    #: why a step fails, when Newton does not converge (the default reason)
-    NO_CONVERGENCE = ("Newton's iteration for the stages and the equilibrium does not converge there: check the "
-                      "loads for a pressure beyond the limit point, or the growth parameters")
+    #: why a step fails, when Newton does not converge (the default reason; whether the load has an
+    #: equilibrium there is for :meth:`_diagnose` to say, not for this message to guess)
+    NO_CONVERGENCE = "Newton's iteration for the stages and the equilibrium does not converge there"
 
     def _newton(self, h):
         """Stages ``(Z, Y)``, their rates and loads and the Jacobian at the predicted end of a step
@@ -256,14 +256,14 @@ class Collocation:
                 if not np.isfinite(J_end).all():
                     return None, "the growth Jacobian is not finite there (a law overflowed): check its parameters"
                 inverses = stage_inverses(J_end, h, s)
-            balanced = (np.abs(r.h) <= self.eq_tol * r.h_scale).all()
-            if eta is not None and eta <= self.newton_tol and balanced:
+            h_inv = _inverse(r.h_y)
+            corr = _matvec(h_inv, r.h)             # the equilibrium's own Newton correction of y
+            if eta is not None and eta <= self.newton_tol and Model.balanced(
+                    r.h, r.h_scale, corr, r.fields.s, r.fields.lam, self.eq_tol).all():
                 self._rate = theta if it > 1 else rate
                 return (Z, Y, r, loads, J_end), None
             if it == self.MAX_NEWTON:
                 break
-            h_inv = _inverse(r.h_y)
-            corr = _matvec(h_inv, r.h)
             Ft = (r.udot - _matvec(r.udot_y, corr)).reshape(V, s, n)
             rhs = -(Z - h * (self.A @ Ft))
             if not np.isfinite(rhs).all():
@@ -274,7 +274,9 @@ class Collocation:
             if not (np.isfinite(dZ).all() and np.isfinite(dY).all()):
                 break
             norm = float((np.abs(dZ) / scale).max())
-            if norm_prev is not None:
+            if norm * self.rtol <= Model.ROUNDING:   # an update at the rounding of g (of order one: atol = rtol)
+                eta = 0.0                          # is convergence: the ratio of two such updates is noise
+            elif norm_prev is not None:
                 theta = norm / norm_prev if norm_prev > 0 else 0.0
                 if theta >= 0.99:                  # diverging: a smaller step (or a fresh Jacobian)
                     break
@@ -339,6 +341,10 @@ class Collocation:
                 else:
                     if h <= 1e-6 * max(1.0, abs(self.t)):     # crawling: g barely changes over such a step
                         self._diagnose(h)
+                        if why == self.NO_CONVERGENCE:         # the load is not to blame: the solver is
+                            why = (f"{why}, although the equilibrium there exists (solved alone at t = "
+                                   f"{self.t + h:g}): the solver failed, not the load or the laws; try a smaller "
+                                   "rtol, or method 'Radau'")
                     self.h = 0.25 * h
                 retry = True
                 continue
@@ -388,7 +394,8 @@ class Collocation:
             system.model.solve_many(self.u[:, system.model.dof], system.loads([t]), system.growth,
                                     (self.y[:, 0], self.y[:, -1]), tol=self.eq_tol, time=np.full(self.variants, t))
             raise SolverError(f"a batch of {self.variants} variants cannot be stepped beyond t = {self.t:g} "
-                              f"(step {h:.1e}): {self.NO_CONVERGENCE}", time=self.t)
+                              f"(step {h:.1e}): {self.NO_CONVERGENCE}, although every variant has an equilibrium "
+                              "there: the solver failed, not the loads; run the variants alone", time=self.t)
         y = self.y[0]                              # from the last accepted equilibrium, not the interval's start
         self.system.guess = [float(y[0]), float(y[-1]) if len(y) > 1 else self.system.guess[1]]
         self.system.equilibrium(self.u[0], self.t + h)

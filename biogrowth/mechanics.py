@@ -505,6 +505,9 @@ class Model:
     EQUILIBRIUM_TOL = 1e-13
     #: largest Newton correction of ``ln s`` (and of ``lam / lam``) at an accepted equilibrium
     SETTLED = 1e-6
+    #: a relative correction below this is rounding: a few dozen ulps, the noise of a pressure summed
+    #: over the nodes (at zero load ~10 ulps of ``ln s``); nothing is left to improve
+    ROUNDING = 1e-14
 
     @staticmethod
     def _newton_step(h, J, s, P=None, p_i=None):
@@ -535,12 +538,19 @@ class Model:
     def converged(cls, h, scale, dx, dl, lam, tol):
         """Equilibrium reached, per state: the residual ``h`` within ``tol`` of its ``scale`` and Newton's
         next correction ``(dx, dl)`` small -- or that correction at rounding (nothing left to improve).
-        A residual within tolerance where the pressure-radius curve is flat (next to a limit point, or
-        on an asymptote above the largest reachable pressure) does not pin the radius down, and is not
-        taken for an equilibrium."""
+        The second is the only test where the scale itself is rounding (zero pressure, zero axial
+        force: the stresses vanish and ``h`` is their rounding), and it asks no more than the first
+        (a relative radius to ``ROUNDING``). A residual within tolerance where the pressure-radius
+        curve is flat (next to a limit point, or on an asymptote above the largest reachable
+        pressure) does not pin the radius down, and is not taken for an equilibrium."""
         dx, dl = np.abs(dx), np.abs(dl)
         balanced = (np.abs(h) <= tol * scale).all(axis=-1) & (dx <= cls.SETTLED) & (dl <= cls.SETTLED * lam)
-        return balanced | ((dx < 1e-15) & (dl < 1e-15 * lam))
+        return balanced | ((dx < cls.ROUNDING) & (dl < cls.ROUNDING * lam))
+
+    @classmethod
+    def balanced(cls, h, scale, corr, s, lam, tol):
+        """:meth:`converged` per state, given Newton's correction ``corr`` ``(B, ny)`` of ``y = (s[, lam])``."""
+        return cls.converged(h, scale, corr[:, 0] / s, corr[:, 1] if corr.shape[1] > 1 else 0.0, lam, tol)
 
     @classmethod
     def equilibrium_tol(cls, rtol: float) -> float:
@@ -599,9 +609,9 @@ class Model:
         for _ in range(60):
             fl = self.fields(g, s, lam, growth, "y")
             h, J, scale = self.residual(fl, load)
-            if abs(h[1]) <= 1e-13 * scale[1]:
-                return fl
             d = -h[1] / J[1, 1]
+            if abs(h[1]) <= self.EQUILIBRIUM_TOL * scale[1] or abs(d) < self.ROUNDING * lam:
+                return fl
             if not np.isfinite(d):
                 break
             lam = lam + max(-0.5 * lam, min(0.5 * lam, d))

@@ -309,7 +309,10 @@ class Simulation:
         if self._solver is None:
             self._system = self._growth_system(t_next)
             y0 = np.concatenate([self.u[0], self.q[0]])
-            escale = max(abs(self.history["energy"][-1]), 1e-30)
+            # the bookkeeping's scale: the stored energy, or for a wall that stores (almost) none, the energy
+            # of changing its radius by a few percent (pi s^2 |dP/ds| 1e-3): never the rounding of zero
+            fl = self._last
+            escale = max(abs(self.history["energy"][-1]), 1e-3 * np.pi * float(fl.s[0] ** 2 * abs(fl.P_y[0, 0])))
             atol = np.concatenate([np.full(n, self.rtol), np.full(N_BOOK, 1e-3 * self.rtol * escale)])
             kwargs = dict(rtol=self.rtol, atol=atol)
             if self.method in IMPLICIT:
@@ -513,8 +516,8 @@ class Simulation:
 
         r, h_inv, corr, rate, norm = at(u, y)
         for _ in range(maxiter):
-            done = (norm <= 1e-13 * (1 + np.abs(r.jac).max(axis=(1, 2)))) & np.all(
-                np.abs(r.h) <= tol * r.h_scale, axis=1)
+            done = (norm <= 1e-13 * (1 + np.abs(r.jac).max(axis=(1, 2)))) & Model.balanced(
+                r.h, r.h_scale, corr, r.fields.s, r.fields.lam, tol)
             if done.all():
                 break
             du = -np.linalg.solve(r.jac, rate[..., None])[..., 0]
