@@ -535,22 +535,26 @@ class Model:
         return -(d * h[..., 0] - b * h[..., 1]) / det, -(a * h[..., 1] - c * h[..., 0]) / det
 
     @classmethod
-    def converged(cls, h, scale, dx, dl, lam, tol):
-        """Equilibrium reached, per state: the residual ``h`` within ``tol`` of its ``scale`` and Newton's
-        next correction ``(dx, dl)`` small -- or that correction at rounding (nothing left to improve).
-        The second is the only test where the scale itself is rounding (zero pressure, zero axial
-        force: the stresses vanish and ``h`` is their rounding), and it asks no more than the first
-        (a relative radius to ``ROUNDING``). A residual within tolerance where the pressure-radius
-        curve is flat (next to a limit point, or on an asymptote above the largest reachable
-        pressure) does not pin the radius down, and is not taken for an equilibrium."""
+    def converged(cls, h, scale, dx, dl, lam, tol, settle=True):
+        """Equilibrium reached, per state: the residual ``h`` within ``tol`` of its ``scale`` -- or Newton's
+        next correction ``(dx, dl)`` of ``(ln s, lam)`` at rounding (nothing left to improve); with
+        ``settle``, also that correction small (``SETTLED``).
+
+        The correction at rounding is the only test where the scale itself is rounding (zero pressure,
+        zero axial force: the stresses vanish and ``h`` is their rounding), and it asks no more than
+        the residual (a relative radius to ``ROUNDING``). A residual within tolerance where the
+        pressure-radius curve is flat (next to a limit point, or on an asymptote above the largest
+        reachable pressure) does not pin the radius down, and is not taken for an equilibrium when
+        settling."""
         dx, dl = np.abs(dx), np.abs(dl)
-        balanced = (np.abs(h) <= tol * scale).all(axis=-1) & (dx <= cls.SETTLED) & (dl <= cls.SETTLED * lam)
-        return balanced | ((dx < cls.ROUNDING) & (dl < cls.ROUNDING * lam))
+        ok = (np.abs(h) <= tol * scale).all(axis=-1) | ((dx < cls.ROUNDING) & (dl < cls.ROUNDING * lam))
+        return ok & (dx <= cls.SETTLED) & (dl <= cls.SETTLED * lam) if settle else ok
 
     @classmethod
     def balanced(cls, h, scale, corr, s, lam, tol):
-        """:meth:`converged` per state, given Newton's correction ``corr`` ``(B, ny)`` of ``y = (s[, lam])``."""
-        return cls.converged(h, scale, corr[:, 0] / s, corr[:, 1] if corr.shape[1] > 1 else 0.0, lam, tol)
+        """:meth:`converged` without settling, given Newton's correction ``corr`` ``(B, ny)`` of ``y = (s[, lam])``:
+        the equilibria inside a Newton judged by its own measure (collocation stages, the steady state)."""
+        return cls.converged(h, scale, corr[:, 0] / s, corr[:, 1] if corr.shape[1] > 1 else 0.0, lam, tol, False)
 
     @classmethod
     def equilibrium_tol(cls, rtol: float) -> float:
