@@ -11,6 +11,8 @@ from __future__ import annotations
 import json
 import os
 import re
+import stat
+import sys
 from importlib import resources
 from pathlib import Path
 from typing import Literal, Annotated, Union
@@ -320,14 +322,97 @@ def builtin_scenes() -> list[str]:
 
 
 # ---------------------------------------------------------------------------- reading
+#: the YAML 1.2 core schema (yaml.org/spec/1.2.2, 10.3): the plain scalars that are not strings, in the
+#: order they are tried; anything else plain is a string (``yes``, ``1:30``, ``3_0``, ``2001-12-14``)
+_CORE = {
+    "null": r"~|null|Null|NULL|",
+    "bool": r"true|True|TRUE|false|False|FALSE",
+    "int": r"[-+]?[0-9]+|0o[0-7]+|0x[0-9a-fA-F]+",
+    "float": r"[-+]?(?:\.[0-9]+|[0-9]+(?:\.[0-9]*)?)(?:[eE][-+]?[0-9]+)?|[-+]?\.(?:inf|Inf|INF)|\.(?:nan|NaN|NAN)",
+}
+_FIRST = {"null": "~nN", "bool": "tTfF", "int": "-+0123456789", "float": "-+.0123456789"}
+_PATTERNS = {kind: re.compile(rf"(?:{rx})\Z") for kind, rx in _CORE.items()}
+#: the tags a scene may carry (explicitly or resolved): the core schema's
+_ALLOWED_TAGS = {f"tag:yaml.org,2002:{kind}" for kind in ("str", "map", "seq", *_CORE)}
+#: an integer with more digits than this is beyond every finite number (|x| <= 1.8e308) without parsing it
+_MAX_DIGITS = 400
+
+
+class _Refused(yaml.constructor.ConstructorError):
+    """A scene's YAML that is well formed but breaks a rule of the scene reader (a tag, a key twice)."""
+
+    def __init__(self, problem, node):
+        super().__init__(None, None, problem, node.start_mark)
+
+
+def _integer(text, where=None):
+    """``text`` (decimal, ``0o`` octal or ``0x`` hex) as an int, refusing one beyond every finite number."""
+    digits = text.lstrip("+-")
+    big = ValueError(f"a {len(digits)}-digit integer is beyond the range of numbers (|x| <= 1.8e308)")
+    if len(digits) > _MAX_DIGITS:
+        raise big
+    base = {"0o": 8, "0x": 16}.get(digits[:2], 10)
+    value = int(digits[2:] if base != 10 else digits, base) * (-1 if text.startswith("-") else 1)
+    if abs(value) > sys.float_info.max:
+        raise big
+    return value
+
+
 class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
-    """``yaml.SafeLoader`` (no Python objects) reading YAML 1.2 numbers: ``1e-6`` is a float; on
-    libyaml's parser where PyYAML has it (a built-in scene parses in ~1 ms instead of ~15 ms)."""
+    """``yaml.SafeLoader`` (no Python objects) with the YAML 1.2 core schema: its plain scalars
+    (``1e-6`` is a float, ``012`` the integer 12, ``yes`` a string) and only its tags; a tagged
+    scalar must be of its kind, a key may appear once in a mapping. On libyaml's parser where
+    PyYAML has it (a built-in scene parses in ~1 ms instead of ~15 ms)."""
+
+    yaml_implicit_resolvers = {}
+
+    def construct_object(self, node, deep=False):
+        if node.tag not in _ALLOWED_TAGS:
+            raise _Refused(f"the tag {node.tag.replace('tag:yaml.org,2002:', '!!')} is not allowed in a scene "
+                           "(plain numbers, strings, true/false, lists and mappings)", node)
+        return super().construct_object(node, deep)
+
+    def construct_mapping(self, node, deep=False):
+        mapping = super().construct_mapping(node, deep)
+        if len(mapping) < len(node.value):                   # a key written twice
+            seen = {}
+            for key_node, _ in node.value:
+                key = self.construct_object(key_node, deep)
+                if key in seen:
+                    raise _Refused(f"the key {key!r} is written twice in one mapping (lines {seen[key]} and "
+                                   f"{key_node.start_mark.line + 1}); keep one", key_node)
+                seen[key] = key_node.start_mark.line + 1
+        return mapping
+
+    def _core(self, node, kind):
+        text = self.construct_scalar(node)
+        if not _PATTERNS[kind].match(text):
+            raise _Refused(f"!!{kind} {short_repr(text)} is not a valid YAML 1.2 {kind}", node)
+        return text
+
+    def construct_yaml_null(self, node):
+        self._core(node, "null")
+
+    def construct_yaml_bool(self, node):
+        return self._core(node, "bool").lower() == "true"
+
+    def construct_yaml_int(self, node):
+        try:
+            return _integer(self._core(node, "int"))
+        except ValueError as err:
+            raise _Refused(str(err), node) from None
+
+    def construct_yaml_float(self, node):
+        text = self._core(node, "float")
+        if text.lstrip("+-").lower() in (".inf", ".nan"):
+            return float(text.replace(".", ""))
+        return float(text)
 
 
-_Loader.add_implicit_resolver(
-    "tag:yaml.org,2002:float",
-    re.compile(r"^[-+]?(?:[0-9][0-9_]*)(?:\.[0-9_]*)?[eE][-+]?[0-9]+$"), list("-+0123456789"))
+for _kind in _CORE:
+    _Loader.add_implicit_resolver(f"tag:yaml.org,2002:{_kind}", _PATTERNS[_kind], list(_FIRST[_kind]) + (
+        [""] if _kind == "null" else []))
+    _Loader.add_constructor(f"tag:yaml.org,2002:{_kind}", getattr(_Loader, f"construct_yaml_{_kind}"))
 
 #: flow brackets deeper than this are refused before parsing (the parsers recurse)
 _MAX_FLOW_DEPTH = 100
@@ -365,12 +450,31 @@ def check_structure(data, what="scene"):
         stack.extend((c, depth + 1) for c in children)
 
 
+def _json(text: str, label: str):
+    """JSON with the rules of the YAML reader: a key once per object, no integer beyond every number."""
+    def pairs(items):
+        out = dict(items)
+        if len(out) < len(items):
+            key = next(k for k in out if sum(1 for k2, _ in items if k2 == k) > 1)
+            raise InvalidInputError(f"invalid scene {label}: the key {key!r} is written twice in one object; keep one")
+        return out
+
+    def integer(digits):
+        try:
+            return _integer(digits)
+        except ValueError as err:
+            line = text.count("\n", 0, text.find(digits)) + 1
+            raise InvalidInputError(f"invalid scene {label}, line {line}: {err}") from None
+
+    return json.loads(text, object_pairs_hook=pairs, parse_int=integer)
+
+
 def _parse(text: str, label: str, json_first: bool):
     # the depth is at most the number of opening brackets: count before walking the text
     if text.count("[") + text.count("{") > _MAX_FLOW_DEPTH and _flow_depth(text) > _MAX_FLOW_DEPTH:
         raise InvalidInputError(f"scene {label} is nested more than {MAX_DEPTH} levels deep")
     try:
-        return json.loads(text) if json_first else yaml.load(text, Loader=_Loader)
+        return _json(text, label) if json_first else yaml.load(text, Loader=_Loader)
     except RecursionError:
         raise InvalidInputError(f"scene {label} is nested more than {MAX_DEPTH} levels deep") from None
     except json.JSONDecodeError as err:
@@ -378,9 +482,49 @@ def _parse(text: str, label: str, json_first: bool):
                                 f"column {err.colno}") from None
     except yaml.YAMLError as err:
         mark = getattr(err, "problem_mark", None)
-        where = f" at line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
-        problem = getattr(err, "problem", None) or str(err)
-        raise InvalidInputError(f"scene {label} is not valid YAML: {one_line(problem)}{where}") from None
+        where = f"line {mark.line + 1}, column {mark.column + 1}" if mark is not None else ""
+        problem = one_line(getattr(err, "problem", None) or str(err))
+        if isinstance(err, _Refused):
+            raise InvalidInputError(f"invalid scene {label}, {where}: {problem}") from None
+        raise InvalidInputError(f"scene {label} is not valid YAML: {problem}{' at ' + where if where else ''}") from None
+
+
+#: what a path that is not a regular file is, by its mode
+_KINDS = [(stat.S_ISCHR, "a character device"), (stat.S_ISBLK, "a block device"), (stat.S_ISFIFO, "a FIFO"),
+          (stat.S_ISSOCK, "a socket")]
+
+
+def _regular(st, label):
+    if stat.S_ISDIR(st.st_mode):
+        raise InvalidInputError(f"scene {label} is a folder; give a .yaml or .json file")
+    if not stat.S_ISREG(st.st_mode):
+        kind = next((name for test, name in _KINDS if test(st.st_mode)), "a special file")
+        raise InvalidInputError(f"scene {label} is not a regular file ({kind}); give a .yaml or .json file")
+    if st.st_size > MAX_FILE_BYTES:
+        raise InvalidInputError(f"scene {label} is {st.st_size} bytes; scene files are at most "
+                                f"{MAX_FILE_BYTES} bytes (a scene is a few hundred)")
+
+
+def _read_file(path, label) -> bytes:
+    """The bytes of a regular file of at most ``MAX_FILE_BYTES``: checked before it is opened (a FIFO
+    or a device is never opened), again on the open file, and the read itself bounded (a size can lie)."""
+    _regular(os.stat(path), label)
+    fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0) | getattr(os, "O_NOCTTY", 0))
+    try:
+        _regular(os.fstat(fd), label)
+        chunks, total = [], 0
+        while total <= MAX_FILE_BYTES:
+            chunk = os.read(fd, MAX_FILE_BYTES + 1 - total)
+            if not chunk:
+                break
+            chunks.append(chunk)
+            total += len(chunk)
+    finally:
+        os.close(fd)
+    if total > MAX_FILE_BYTES:
+        raise InvalidInputError(f"scene {label} is longer than {MAX_FILE_BYTES} bytes; scene files are at most "
+                                f"{MAX_FILE_BYTES} bytes (a scene is a few hundred)")
+    return b"".join(chunks)
 
 
 def _read(source) -> dict:
@@ -393,32 +537,24 @@ def _read(source) -> dict:
         path = Path(source)
         label = repr(str(source))
         try:
-            exists = path.exists()
-        except (OSError, ValueError):
-            exists = False
-        if not exists and str(source) in builtin_scenes():
-            text = resources.files("biogrowth.scenes").joinpath(f"{source}.yaml").read_text()
-        elif exists:
-            try:
-                if path.is_dir():
-                    raise InvalidInputError(f"scene {label} is a folder; give a .yaml or .json file")
-                size = path.stat().st_size
-                if size > MAX_FILE_BYTES:
-                    raise InvalidInputError(f"scene {label} is {size} bytes; scene files are at most "
-                                            f"{MAX_FILE_BYTES} bytes (a scene is a few hundred)")
-                raw = path.read_bytes()[:MAX_FILE_BYTES + 1]
-            except OSError as err:
-                raise InvalidInputError(f"scene {label} cannot be read: {err.strerror or err}") from None
+            raw = _read_file(path, label)
+        except (FileNotFoundError, NotADirectoryError, ValueError) as err:   # ValueError: a NUL in the path
+            if isinstance(err, InvalidInputError):
+                raise
+            raw = None
+        except OSError as err:
+            raise InvalidInputError(f"scene {label} cannot be read: {err.strerror or err}") from None
+        if raw is not None:
             try:
                 text = raw.decode("utf-8")
             except UnicodeDecodeError:
                 raise InvalidInputError(f"scene {label} is not UTF-8 text (is it a YAML/JSON file?)") from None
+        elif str(source) in builtin_scenes():
+            text = resources.files("biogrowth.scenes").joinpath(f"{source}.yaml").read_text()
         else:
             names = builtin_scenes()
             raise InvalidInputError(f"scene {label} is neither a file nor a built-in scene"
                                     f"{suggest(str(source), names)} (built-in: {', '.join(names)})")
-        if len(text) > MAX_FILE_BYTES:
-            raise InvalidInputError(f"scene {label} is longer than {MAX_FILE_BYTES} characters")
         data = _parse(text, label, path.suffix.lower() == ".json")
     if not isinstance(data, dict):
         raise InvalidInputError(f"a scene must be a mapping (name:, layers:, loading:, growth:, run:) at the "

@@ -250,7 +250,7 @@ def test_yaml_numbers_are_read_as_yaml_1_2(tmp_path):
     ("name: [unclosed\n", ".yaml", r"is not valid YAML: .* at line \d+, column \d+"),
     ('{"name": ', ".json", r"is not valid JSON: .* at line 1"),
     ("- 1\n- 2\n", ".yaml", "must be a mapping .* got list"),
-    ("!!python/object/apply:os.system ['echo hacked']\n", ".yaml", "is not valid YAML"),
+    ("!!python/object/apply:os.system ['echo hacked']\n", ".yaml", "the tag !!python/object/apply:os.system is not allowed"),
     ("[" * 5000 + "]" * 5000, ".yaml", f"nested more than {MAX_DEPTH} levels deep"),
     ("a: " + "[" * 30 + "]" * 30 + "\n", ".yaml", f"nested more than {MAX_DEPTH} levels deep"),
     ('{"a": ' + "[" * 5000 + "]" * 5000 + "}", ".json", f"nested more than {MAX_DEPTH} levels deep"),
