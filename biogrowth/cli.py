@@ -4,12 +4,14 @@ Exit codes: 0 success; 2 invalid input (scene, arguments, output folder); 3 no e
 failed solve; 1 anything else (an I/O error, or a bug: rerun with ``--debug``); 130 interrupted.
 Errors are one line on stderr; ``--debug`` adds the traceback (and shows warnings).
 
-Outputs of ``run`` (docs/errors.md): every file is written to a temporary file in the output
-folder and renamed into place, so a file present is complete. When a run starts, the outputs of
-an earlier run in that folder are removed (``summary.json`` first), so the folder never mixes
-two runs; ``summary.json`` is written last and only on success. A run that fails or is
-interrupted saves the states accepted so far as ``history-partial.npz`` and
-``history-partial.csv``.
+Outputs of ``run`` (docs/errors.md): the output folder is written by one command at a time (a
+second one is refused), and biogrowth removes only files it wrote there (a record of them is
+kept in the folder); every file is written to a temporary file in the folder and renamed into
+place, so a file present is complete. When a run starts, the outputs of an earlier run in that
+folder are removed (``summary.json`` first), so the folder never mixes two runs;
+``summary.json`` is written last and only on success. A run that fails or is interrupted saves
+the states accepted so far as ``history-partial.npz`` and ``history-partial.csv``; a second
+Ctrl-C or SIGTERM does not interrupt that.
 """
 from __future__ import annotations
 
@@ -25,36 +27,15 @@ import warnings
 from pathlib import Path
 
 from .errors import BiogrowthError, InvalidInputError, one_line
-from .files import atomic_write
+from .files import OutputFolder
 
 #: what a successful run writes, in the order written (summary.json last: it marks a complete run)
 OUTPUTS = ("history.npz", "history.csv", "growth.png", "summary.json")
 #: what a failed or interrupted run writes: the history so far
 PARTIAL = ("history-partial.npz", "history-partial.csv")
+#: what a run removes when it starts (summary.json first: it marks a complete run)
+REMOVED = ("summary.json",) + OUTPUTS[:-1] + PARTIAL
 EXIT_OK, EXIT_ERROR, EXIT_INVALID, EXIT_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
-
-
-def _remove_outputs(out: Path):
-    """Remove the outputs of an earlier run (summary.json first) and leftover temporary files."""
-    for name in ("summary.json",) + OUTPUTS[:-1] + PARTIAL:
-        (out / name).unlink(missing_ok=True)
-    for name in OUTPUTS + PARTIAL:
-        for tmp in out.glob(f".{name}.*"):
-            tmp.unlink(missing_ok=True)
-
-
-def _output_folder(text) -> Path:
-    out = Path(text)
-    if out.exists() and not out.is_dir():
-        raise InvalidInputError(f"--out {str(out)!r} is a file, not a folder; choose another --out")
-    try:
-        out.mkdir(parents=True, exist_ok=True)
-    except OSError as err:
-        raise InvalidInputError(f"--out {str(out)!r} cannot be created ({err.strerror}); "
-                                "choose another --out") from None
-    if not os.access(out, os.W_OK | os.X_OK):
-        raise InvalidInputError(f"--out {str(out)!r} is not writable; choose another --out")
-    return out
 
 
 def _interruption(err):
@@ -69,13 +50,13 @@ def _interruption(err):
     return None
 
 
-def _fail(out: Path, history, err):
+def _fail(out: OutputFolder, history, err):
     """A run stopped (failed or interrupted): no partial set of outputs, the history so far saved."""
-    _remove_outputs(out)
+    out.clear()
     err.cli_note = _save_partial(out, history if history is not None else getattr(err, "history", None), err)
 
 
-def _save_partial(out: Path, history, err) -> str:
+def _save_partial(out: OutputFolder, history, err) -> str:
     """Save the history of a failed run; returns a note for the error line ('' if nothing saved)."""
     if history is None or len(history) == 0:
         return "; nothing was recorded before it"
@@ -83,12 +64,12 @@ def _save_partial(out: Path, history, err) -> str:
         t = getattr(err, "time", None)
         history.meta["failed"] = {"error": one_line(err) or type(err).__name__,
                                   "time": None if t is None else float(t)}
-        atomic_write(out / PARTIAL[0], history.save)
-        atomic_write(out / PARTIAL[1], history.to_csv)
+        out.write(PARTIAL[0], history.save)
+        out.write(PARTIAL[1], history.to_csv)
     except Exception as save_err:                  # never hide the run's own error behind this one
         return f"; the history so far could not be saved ({type(save_err).__name__}: {one_line(save_err)})"
     return (f"; the history up to t = {float(history.t[-1]):g} ({len(history)} state{'s' if len(history) != 1 else ''}) is saved in "
-            f"{out / PARTIAL[0]} and {PARTIAL[1]}")
+            f"{out.path / PARTIAL[0]} and {PARTIAL[1]}")
 
 
 def cmd_run(args):
@@ -96,26 +77,26 @@ def cmd_run(args):
     from .scene import execute, load_scene
 
     scene = load_scene(args.scene)
-    out = _output_folder(args.out)
-    _remove_outputs(out)
-    history = None
-    try:
-        summary, history, sim, sc = execute(scene)
-        history.meta["output_times"] = list(sc.run.output_times)
-        atomic_write(out / "history.npz", history.save)
-        atomic_write(out / "history.csv", history.to_csv)
-        atomic_write(out / "growth.png", lambda p: plot_history(history, p, sc.name))
-        text = json.dumps(summary, indent=2, allow_nan=False)
-        atomic_write(out / "summary.json", lambda p: Path(p).write_text(text))
-    except Exception as err:
-        stop = err if isinstance(err, BiogrowthError) else _interruption(err)
-        if stop is None:
+    with OutputFolder(args.out, REMOVED) as out:
+        out.clear()
+        history = None
+        try:
+            summary, history, sim, sc = execute(scene)
+            history.meta["output_times"] = list(sc.run.output_times)
+            out.write("history.npz", history.save)
+            out.write("history.csv", history.to_csv)
+            out.write("growth.png", lambda p: plot_history(history, p, sc.name))
+            text = json.dumps(summary, indent=2, allow_nan=False)
+            out.write("summary.json", lambda p: Path(p).write_text(text))
+        except Exception as err:
+            stop = err if isinstance(err, BiogrowthError) else _interruption(err)
+            if stop is None:
+                raise
+            _fail(out, history, stop)
+            raise stop from None
+        except KeyboardInterrupt as err:
+            _fail(out, history, err)
             raise
-        _fail(out, history, stop)
-        raise stop from None
-    except KeyboardInterrupt as err:
-        _fail(out, history, err)
-        raise
     print(f"{sc.name}: {sim.steps} steps in {sim.wall_time:.2f} s ({sim.method}, rtol {sim.rtol:g}, "
           f"nodes per layer {sim.model.nodes_per_layer})")
     for row in summary["outputs"]:
@@ -126,7 +107,7 @@ def cmd_run(args):
         ss = summary["steady_state"]
         print(f"  steady state: thickness = {ss['thickness']:.5f} mm  g_inner = {ss['g_inner']:.5f}  "
               f"g_outer = {ss['g_outer']:.5f}")
-    print(f"wrote {out / 'summary.json'}, history.csv, history.npz, growth.png")
+    print(f"wrote {out.path / 'summary.json'}, history.csv, history.npz, growth.png")
     return EXIT_OK
 
 
@@ -145,7 +126,8 @@ def cmd_figures(args):
     unknown = set(names or []) - set(FIGURES)
     if unknown:
         raise InvalidInputError(f"unknown figure(s) {sorted(unknown)}; known: {', '.join(FIGURES)}")
-    make_figures(args.out, names)
+    with OutputFolder(args.out) as out:
+        make_figures(out.path, names)
     return EXIT_OK
 
 
@@ -167,8 +149,28 @@ class _Terminated(KeyboardInterrupt):
     """SIGTERM, raised like Ctrl-C so that temporary files are removed and the history saved."""
 
 
-def _on_sigterm(signum, frame):
-    raise _Terminated()
+class _Stop:
+    """The handler of SIGINT and SIGTERM while a command runs: the first signal stops it (a
+    KeyboardInterrupt, :class:`_Terminated` for SIGTERM); the ones after it are held back, so that
+    the clean-up they interrupted -- removing temporary files, saving the history -- finishes and
+    says what it saved. The process exits right after (130)."""
+
+    def __init__(self):
+        self.stopping = False
+
+    def __call__(self, signum, frame):
+        if self.stopping:
+            return
+        self.stopping = True
+        raise _Terminated() if signum == signal.SIGTERM else KeyboardInterrupt()
+
+
+def _install(handler):
+    """``handler`` for SIGINT and SIGTERM; returns the previous ones (None off the main thread)."""
+    try:
+        return {sig: signal.signal(sig, handler) for sig in (signal.SIGINT, signal.SIGTERM)}
+    except ValueError:                              # not the main thread: leave the signals alone
+        return None
 
 
 def build_parser():
@@ -342,40 +344,41 @@ def _interrupted(err, debug):
 
 
 def main(argv=None):
-    args = build_parser().parse_args(argv)
+    # the handlers first: the imports below take a second or more (numpy, scipy, pydantic, matplotlib)
+    previous = _install(_Stop())
+    debug = "--debug" in (sys.argv[1:] if argv is None else argv)
     try:
-        previous = signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:                              # not the main thread: leave SIGTERM alone
-        previous = None
-    try:
+        args = build_parser().parse_args(argv)
+        debug = args.debug
         with warnings.catch_warnings():
             if not args.debug:
                 warnings.simplefilter("ignore")      # stderr carries one line, the error, if any
             return args.func(args)
     except BiogrowthError as err:
-        if args.debug:
+        if debug:
             traceback.print_exc()
         print(f"biogrowth: error: {one_line(err)}{getattr(err, 'cli_note', '')}", file=sys.stderr)
         return EXIT_INVALID if isinstance(err, InvalidInputError) else EXIT_FAILED
     except KeyboardInterrupt as err:
-        return _interrupted(err, args.debug)
+        return _interrupted(err, debug)
     except OSError as err:
-        if args.debug:
+        if debug:
             traceback.print_exc()
         where = f" {err.filename}" if err.filename else ""
         print(f"biogrowth: error: cannot read or write{where}: {err.strerror or one_line(err)}", file=sys.stderr)
         return EXIT_ERROR
     except Exception as err:                        # a bug: say so in one line, traceback on request
         if _interruption(err) is not None:           # ... unless a signal arrived inside wrapping code
-            return _interrupted(_interruption(err), args.debug)
-        if args.debug:
+            return _interrupted(_interruption(err), debug)
+        if debug:
             traceback.print_exc()
         print(f"biogrowth: internal error: {type(err).__name__}: {one_line(err)[:300]} (this is a bug; "
               "rerun with --debug for the traceback and report it)", file=sys.stderr)
         return EXIT_ERROR
     finally:
         if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+            for sig, handler in previous.items():
+                signal.signal(sig, handler)
 
 
 if __name__ == "__main__":

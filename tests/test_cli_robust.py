@@ -23,7 +23,7 @@ import yaml
 
 import biogrowth as bg
 from biogrowth import cli
-from biogrowth.files import atomic_text, atomic_write
+from biogrowth.files import OutputFolder, atomic_text, atomic_write
 
 from test_fuzz import BASE
 
@@ -90,7 +90,8 @@ def assert_complete(out: Path):
 
 
 def hidden(out: Path):
-    return sorted(p.name for p in out.iterdir() if p.name.startswith("."))
+    """Hidden files in ``out`` but the record of what biogrowth wrote there (OutputFolder.MANIFEST)."""
+    return sorted(p.name for p in out.iterdir() if p.name.startswith(".") and p.name != OutputFolder.MANIFEST)
 
 
 @pytest.fixture
