@@ -344,8 +344,15 @@ def _interrupted(err, debug):
 
 
 def main(argv=None):
-    # the handlers first: the imports below take a second or more (numpy, scipy, pydantic, matplotlib)
-    previous = _install(_Stop())
+    """Run a command; returns the exit code.
+
+    SIGINT and SIGTERM are handled first (:class:`_Stop`): the imports below take a second or more
+    (numpy, scipy, pydantic, matplotlib). Given ``argv`` (a call from Python) the previous handlers
+    are restored at the end; without it (the process's own command line) they stay until the
+    process exits, and a signal after the command is done is ignored: its exit code stands.
+    """
+    stop = _Stop()
+    previous = _install(stop)
     debug = "--debug" in (sys.argv[1:] if argv is None else argv)
     try:
         args = build_parser().parse_args(argv)
@@ -376,7 +383,8 @@ def main(argv=None):
               "rerun with --debug for the traceback and report it)", file=sys.stderr)
         return EXIT_ERROR
     finally:
-        if previous is not None:
+        stop.stopping = True                          # done: a signal from now on changes nothing
+        if previous is not None and argv is not None:
             for sig, handler in previous.items():
                 signal.signal(sig, handler)
 
