@@ -115,7 +115,7 @@ def _perturbed(cut, g):
     return cut.guess(growth_directions(np.atleast_2d(g))) * np.array([0.9, 1.3, 1.1])
 
 
-@pytest.mark.parametrize("alpha", [0.0, 10.0, 90.0, 160.0, 200.0])
+@pytest.mark.parametrize("alpha", [0.0, 10.0, 90.0, 160.0, 200.0, 357.5])     # 357.5: near flat (1/k_c = 0.007)
 @pytest.mark.parametrize("layers", [1, 2])
 def test_an_ungrown_layer_returns_its_opening_angle(alpha, layers):
     """The round trip of MODEL.md §12, from the guess (which is exact here) and from a perturbed one."""
