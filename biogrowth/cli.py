@@ -36,6 +36,7 @@ PARTIAL = ("history-partial.npz", "history-partial.csv")
 #: what a run removes when it starts (summary.json first: it marks a complete run)
 REMOVED = ("summary.json",) + OUTPUTS[:-1] + PARTIAL
 EXIT_OK, EXIT_ERROR, EXIT_INVALID, EXIT_FAILED, EXIT_INTERRUPTED = 0, 1, 2, 3, 130
+SCENE_HELP = "a YAML or JSON scene file, or the name of a built-in scene (see 'biogrowth scenes')"
 
 
 def _interruption(err):
@@ -73,7 +74,10 @@ def _save_partial(out: OutputFolder, history, err) -> str:
 
 
 def cmd_run(args):
+    from matplotlib.figure import Figure     # drawn without pyplot: no backend, no window
+
     from .plotting import plot_history
+    from .progress import progress_bar
     from .scene import execute, load_scene
 
     scene = load_scene(args.scene)
@@ -81,11 +85,12 @@ def cmd_run(args):
         out.clear()
         history = None
         try:
-            summary, history, sim, sc = execute(scene)
+            with progress_bar(scene.run.end_time, scene.name, args.progress, unit="time", unit_scale=True) as bar:
+                summary, history, sim, sc = execute(scene, progress=lambda sim: bar.update(sim.t - bar.n))
             history.meta["output_times"] = list(sc.run.output_times)
             out.write("history.npz", history.save)
             out.write("history.csv", history.to_csv)
-            out.write("growth.png", lambda p: plot_history(history, p, sc.name))
+            out.write("growth.png", lambda p: plot_history(history, Figure(), sc.name).savefig(p, dpi=120))
             text = json.dumps(summary, indent=2, allow_nan=False)
             out.write("summary.json", lambda p: Path(p).write_text(text))
         except Exception as err:
@@ -127,7 +132,7 @@ def cmd_figures(args):
     if unknown:
         raise InvalidInputError(f"unknown figure(s) {sorted(unknown)}; known: {', '.join(FIGURES)}")
     with OutputFolder(args.out) as out:
-        make_figures(out.path, names)
+        make_figures(out.path, names, progress=args.progress)
     return EXIT_OK
 
 
@@ -179,14 +184,19 @@ def build_parser():
         description="Nonlinear mechanics of arterial growth (Kumar & Yavari). SCENE is a YAML/JSON "
                     "scene file or the name of a built-in scene (see 'biogrowth scenes'). Exit codes: "
                     "0 success, 2 invalid input, 3 no equilibrium or failed solve, 1 other errors.")
+    from . import __version__
+
+    parser.add_argument("--version", action="version", version=f"biogrowth {__version__}")
     parser.add_argument("--debug", action="store_true", help="show the full traceback on errors, and warnings")
+    parser.add_argument("--no-progress", dest="progress", action="store_const", const=False, default=None,
+                        help="no progress bars (by default one appears on a terminal when work takes over 2 s)")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="run a scene; write summary.json, history.csv/.npz and growth.png")
-    p.add_argument("scene")
+    p.add_argument("scene", help=SCENE_HELP)
     p.add_argument("--out", default="out", help="output folder (created if missing; default: out)")
     p.set_defaults(func=cmd_run)
     p = sub.add_parser("check", help="validate a scene without running it")
-    p.add_argument("scene")
+    p.add_argument("scene", help=SCENE_HELP)
     p.set_defaults(func=cmd_check)
     p = sub.add_parser("figures", help="regenerate the paper's Figures 1-7 (PNG) from built-in scenes")
     p.add_argument("--out", default="figures", help="output folder (default: figures)")
@@ -270,7 +280,8 @@ def cmd_sweep(args):
     from .studies.sweeps import sweep
 
     result = sweep(args.scene, grid, executor=executor, out=out, resume=args.resume, workers=args.workers,
-                   overrides=overrides, sensitivities=args.sensitivities, batch_size=args.batch_size)
+                   overrides=overrides, sensitivities=args.sensitivities, batch_size=args.batch_size,
+                   progress=args.progress)
     print(format_table(result))
     failed = len(result.failed)
     print(f"{len(result)} variant(s), {len(result) - result.skipped} run now, {result.skipped} from {out / JSONL}"
@@ -282,10 +293,7 @@ def format_table(result, limit=40) -> str:
     """The parameters, status and the last output time's thickness and g at the lumen, as text."""
     if not result.rows:
         return "(no variants)"
-    columns = result.columns
-    outputs = [c for c in columns if re.fullmatch(r"t[-+0-9.e]+\.(thickness|g_inner)", c)][-2:]
-    outputs += [c for c in ("steady.g_inner",) if c in columns]
-    shown = result.parameters + ["status"] + outputs
+    shown = result.parameters + ["status"] + result.headline()
     lines = ["  ".join(f"{c:>14}" for c in shown)]
     for row in result.rows[:limit]:
         cells = []
@@ -313,7 +321,7 @@ def add_sweep_command(subparsers):
                     "dp0_fraction). Each finished task is appended to OUT/sweep.jsonl at once; run again "
                     "to resume. Failing variants are rows with status 'failed'. Variants of one shape run "
                     "together, vectorised (--batch-size).")
-    p.add_argument("scene")
+    p.add_argument("scene", help="the base scene: " + SCENE_HELP)
     p.add_argument("--param", action="append", required=True, metavar="KEY=V1,V2,...",
                    help="a swept parameter and its values (repeatable; with --lhs: KEY=LO:HI or KEY=log:LO:HI)")
     p.add_argument("--set", action="append", default=[], metavar="KEY=VALUE",

@@ -1,9 +1,16 @@
-"""The paper's Figures 1-7 regenerated from the built-in scenes (``biogrowth figures``)."""
+"""The paper's Figures 1-7 regenerated from the built-in scenes (``biogrowth figures``).
+
+Each ``figN(run, fig=None)`` draws on ``fig`` (a new pyplot figure if None) and returns it;
+``run(name)`` gives the History of a built-in scene. :func:`make_figures` draws on figures of its
+own (no pyplot, so no backend is touched) and writes PNG files.
+"""
 from __future__ import annotations
 
 from pathlib import Path
 
 import numpy as np
+
+from .plotting import new_figure, plot_time
 
 SINGLE = {"anisotropic, $\\kappa_g$ = 100 kPa": "media-hgo-kg0.1",
           "anisotropic, $\\kappa_g$ = 1 kPa": "media-hgo-kg0.001",
@@ -22,6 +29,10 @@ FIG7 = {"no eigenstrain": "media-hgo-kg0.001", "$\\omega_1$ = 0.1": "fig7-omega1
         "$\\hat\\kappa_g$ = 0.1 kPa mm²": "fig7-gradient"}
 
 T_LABEL = "time $t$ (-)"
+#: the tab10 colours, one per case of a figure
+COLORS = ("#1f77b4", "#ff7f0e", "#2ca02c", "#d62728", "#9467bd", "#8c564b", "#e377c2", "#7f7f7f")
+#: Fig. 3's three states
+TIME_COLORS = {5: COLORS[0], 10: COLORS[1], 20: COLORS[2]}
 G_LABEL = "growth factor $g$ (-)"
 
 
@@ -29,23 +40,25 @@ def _index(h, t):
     return int(np.flatnonzero(np.isclose(h.t, t, rtol=0, atol=1e-12))[-1])
 
 
-def _g_vs_t(ax, h, label, color):
+def _g_vs_t(ax, h, label, color):  # g at the inner and outer wall against time
     ax.plot(h.t, h["g"][:, 0], color=color, label=f"{label}, $R_i$")
     ax.plot(h.t, h["g"][:, -1], "--", color=color, label=f"{label}, $R_o$")
 
 
-def fig1(run, plt):
-    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
-    for (label, name), c in zip(SINGLE.items(), plt.cm.tab10.colors):
+def fig1(run, fig=None):
+    fig = new_figure(fig, (7, 4.5))
+    ax = fig.subplots()
+    for (label, name), c in zip(SINGLE.items(), COLORS):
         _g_vs_t(ax, run(name), label, c)
     ax.set(xlabel=T_LABEL, ylabel=G_LABEL, title="Fig. 1: growth at the inner and outer radii")
     ax.legend(fontsize=7, ncol=2)
     return fig
 
 
-def fig1_literal(run, plt):
-    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
-    for (label, name), c in zip(LITERAL.items(), plt.cm.tab10.colors):
+def fig1_literal(run, fig=None):
+    fig = new_figure(fig, (7, 4.5))
+    ax = fig.subplots()
+    for (label, name), c in zip(LITERAL.items(), COLORS):
         _g_vs_t(ax, run(name), label, c)
     ax.set(xlabel=T_LABEL, ylabel=G_LABEL,
            title="Fig. 1, anisotropic: the MPa reading of $\\kappa_g$, K against the literal kPa one")
@@ -53,9 +66,10 @@ def fig1_literal(run, plt):
     return fig
 
 
-def fig2(run, plt):
-    fig, ax = plt.subplots(figsize=(7, 4.5), constrained_layout=True)
-    for (label, name), c in zip(SINGLE.items(), plt.cm.tab10.colors):
+def fig2(run, fig=None):
+    fig = new_figure(fig, (7, 4.5))
+    ax = fig.subplots()
+    for (label, name), c in zip(SINGLE.items(), COLORS):
         h = run(name)
         ax.plot(h.t, h["thickness"], color=c, label=label)
     for t, text in ((5, "normotensive"), (10, "hypertensive")):
@@ -67,12 +81,15 @@ def fig2(run, plt):
     return fig
 
 
-def fig3(run, plt):
-    fig, axes = plt.subplots(2, 2, figsize=(9, 7), constrained_layout=True, sharex=True)
+def fig3(run, fig=None):
+    fig = new_figure(fig, (9, 7))
+    axes = fig.subplots(2, 2, sharex=True)
     for ax, (label, name) in zip(axes.flat, SINGLE.items()):
         h = run(name)
         for t, state in ((5, "normotensive"), (10, "hypertensive"), (20, "grown")):
-            ax.plot(h.R, h["sigma_tt"][_index(h, t)], marker=".", label=f"t = {t} ({state})")
+            for s in h.slices:                           # one line per layer, none across an interface
+                ax.plot(h.R[s], h["sigma_tt"][_index(h, t), s], marker=".", color=TIME_COLORS[t],
+                        label=f"t = {t} ({state})" if s == h.slices[0] else None)
         ax.set(title=label, ylabel="hoop stress $\\sigma_{\\theta\\theta}$ (kPa)")
         ax.legend(fontsize=7)
     for ax in axes[1]:
@@ -81,34 +98,51 @@ def fig3(run, plt):
     return fig
 
 
-def fig4(run, plt):
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.5), constrained_layout=True, sharey=True)
-    for ax, (study, cases) in zip(axes, FIG4.items()):
-        for (label, name), c in zip(cases.items(), plt.cm.tab10.colors):
-            _g_vs_t(ax, run(name), label, c)
-        ax.set(xlabel=T_LABEL, title=f"Fig. 4: {study}")
+def fig4(run, fig=None):
+    curves = {study: {label: _faces(run(name)) for label, name in cases.items()} for study, cases in FIG4.items()}
+    return _fig4(curves, fig, "Fig. 4")
+
+
+def _faces(h):
+    return h.t, h["g"][:, 0], h["g"][:, -1]
+
+
+def _fig4(curves, fig, title):
+    """Fig. 4's three studies: ``curves[study][label]`` = ``(t, g at R_i, g at R_o)``, or None (failed)."""
+    fig = new_figure(fig, (14, 4.5))
+    axes = fig.subplots(1, 3, sharey=True)
+    for ax, (study, cases) in zip(axes, curves.items()):
+        for (label, curve), c in zip(cases.items(), COLORS):
+            if curve is None:
+                ax.plot([], [], color=c, label=f"{label}: failed")
+                continue
+            t, gi, go = curve
+            ax.plot(t, gi, color=c, label=f"{label}, $R_i$")
+            ax.plot(t, go, "--", color=c, label=f"{label}, $R_o$")
+        ax.set(xlabel=T_LABEL, title=f"{title}: {study}")
         ax.legend(fontsize=7)
     axes[0].set_ylabel(G_LABEL)
     return fig
 
 
-def fig5(run, plt):
+def fig5(run, fig=None):
     h = run("fig5-kappa-step")
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
-    _g_vs_t(axes[0], h, "g", "C0")
+    fig = new_figure(fig, (11, 4.2))
+    axes = fig.subplots(1, 2)
+    plot_time(h, ["g_inner", "g_outer"], ax=axes[0], phases=False)
+    plot_time(h, ["thickness"], ax=axes[1], phases=False)
     axes[0].set(xlabel=T_LABEL, ylabel=G_LABEL)
-    axes[1].plot(h.t, h["thickness"], color="C1")
     axes[1].set(xlabel=T_LABEL, ylabel="wall thickness $\\Delta r$ (mm)")
     for ax in axes:
         ax.axvline(20, color="0.6", lw=0.8)
-    axes[0].legend(fontsize=8)
     fig.suptitle("Fig. 5: growth driven by the step of $\\kappa_g$ from 100 to 1 kPa at t = 20 (load fixed)")
     return fig
 
 
-def fig6(run, plt):
+def fig6(run, fig=None):
     h = run("fig6-two-layers")
-    fig, axes = plt.subplots(1, 2, figsize=(11, 4.2), constrained_layout=True)
+    fig = new_figure(fig, (11, 4.2))
+    axes = fig.subplots(1, 2)
     k = _index(h, 20)
     for name, s, c in zip(h.layers, h.slices, ("C0", "C3")):
         axes[0].plot(h.R[s], h["g"][k, s], marker=".", color=c, label=name)
@@ -121,9 +155,10 @@ def fig6(run, plt):
     return fig
 
 
-def fig7(run, plt):
-    fig, axes = plt.subplots(2, 1, figsize=(8, 8), constrained_layout=True)
-    for (label, name), c in zip(FIG7.items(), plt.cm.tab10.colors):
+def fig7(run, fig=None):
+    fig = new_figure(fig, (8, 8))
+    axes = fig.subplots(2, 1)
+    for (label, name), c in zip(FIG7.items(), COLORS):
         h = run(name)
         _g_vs_t(axes[0], h, label, c)
         axes[1].plot(h.R, h["g"][_index(h, 20)], marker=".", color=c, label=label)
@@ -187,38 +222,35 @@ FIGURES = {"fig1": fig1, "fig1-literal": fig1_literal, "fig2": fig2, "fig3": fig
            "fig5": fig5, "fig6": fig6, "fig7": fig7, "residual-stress": residual_stress}
 
 
-def make_figures(out, names=None, progress=print, workers=None) -> list[Path]:
+def make_figures(out, names=None, report=print, workers=None, progress=None) -> list[Path]:
     """Run the scenes behind the figures (each once, on ``workers`` processes; default: the
-    CPUs this process may use) and write ``out/<figure>.png``."""
+    CPUs this process may use) and write ``out/<figure>.png``; ``report`` gets a line per file,
+    ``progress`` as for :func:`biogrowth.sweep` (a bar over the scenes)."""
     from concurrent.futures import ProcessPoolExecutor
 
-    from .studies.executors import usable_cpus
+    from matplotlib.figure import Figure
 
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from .progress import progress_bar
+    from .studies.executors import usable_cpus
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     needed = sorted({s for key in (names or FIGURES) for s in scenes_of(key)})
     workers = workers or usable_cpus()
-    progress(f"  running {len(needed)} scenes on {workers} process(es)")
-    if workers > 1:
-        with ProcessPoolExecutor(max_workers=workers) as pool:
-            cache = dict(zip(needed, pool.map(_history, needed)))
-    else:
-        cache = {name: _history(name) for name in needed}
-
-    def run(name):
-        return cache[name]
-
+    report(f"  running {len(needed)} scenes on {workers} process(es)")
+    with progress_bar(len(needed), "figures", progress, unit="scene") as bar:
+        if workers > 1:
+            with ProcessPoolExecutor(max_workers=workers) as pool:
+                histories = [bar.update() or h for h in pool.map(_history, needed)]
+        else:
+            histories = [bar.update() or _history(name) for name in needed]
+    cache = dict(zip(needed, histories))
     written = []
     for key in names or FIGURES:
-        fig = FIGURES[key](run, plt)
+        fig = FIGURES[key](cache.__getitem__, Figure())
         path = out / f"{key}.png"
         fig.savefig(path, dpi=110)
-        plt.close(fig)
-        progress(f"wrote {path}")
+        report(f"wrote {path}")
         written.append(path)
     return written
 
@@ -239,14 +271,12 @@ def figure4_via_sweep(out, *, base="media-hgo-kg0.001", times=None, end_time=Non
     ``out/fig4.png`` and the sweep's files in ``out/fig4-sweep``. Returns ``(png path, SweepResult)``.
     Smaller ``end_time``, ``nodes_per_layer`` or a larger ``rtol`` make a quick version.
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    from matplotlib.figure import Figure
+
+    from .studies import base_dict, sweep
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    from .studies import base_dict, sweep
-
     scene = base_dict(base)
     t_end = float(end_time if end_time is not None else scene["run"]["end_time"])
     if times is None:                       # fine just after onset, where g rises fast
@@ -263,21 +293,14 @@ def figure4_via_sweep(out, *, base="media-hgo-kg0.001", times=None, end_time=Non
     result = sweep(scene, samples, executor=executor, out=out / "fig4-sweep", resume=resume, workers=workers,
                    overrides=fixed, progress=progress)
     prefixes = [f"t{t:.12g}" for t in times]
-    fig, axes = plt.subplots(1, 3, figsize=(14, 4.5), constrained_layout=True, sharey=True)
-    k = 0
-    for ax, (title, param, cases) in zip(axes, FIG4_STUDIES):
-        for (label, _), color in zip(cases.items(), plt.cm.tab10.colors):
-            row = result.rows[k]
-            k += 1
-            if row["status"] != "ok":
-                ax.plot([], [], color=color, label=f"{label}: failed")
-                continue
-            ax.plot(times, [row[f"{p}.g_inner"] for p in prefixes], color=color, label=f"{label}, $R_i$")
-            ax.plot(times, [row[f"{p}.g_outer"] for p in prefixes], "--", color=color, label=f"{label}, $R_o$")
-        ax.set(xlabel="time $t$ (-)", title=f"Fig. 4: {title} (via sweep)")
-        ax.legend(fontsize=7)
-    axes[0].set_ylabel("growth factor $g$ (-)")
+
+    def curve(row):
+        if row["status"] != "ok":
+            return None
+        return times, [row[f"{p}.g_inner"] for p in prefixes], [row[f"{p}.g_outer"] for p in prefixes]
+
+    rows = iter(result.rows)
+    curves = {title: {label: curve(next(rows)) for label in cases} for title, _, cases in FIG4_STUDIES}
     path = out / "fig4.png"
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    _fig4(curves, Figure(), "Fig. 4 (via sweep)").savefig(path, dpi=110)
     return path, result

@@ -67,6 +67,10 @@ class State:
     def t(self) -> float:
         return self.values["t"]
 
+    def __repr__(self):
+        from .display import inline, key_numbers
+        return f"State({inline(key_numbers(self))}; {np.size(self.values['g'])} nodes)"
+
 
 class History:
     """Accepted states in time order; ``history["g"]`` is a read-only ``(steps, nodes)`` array.
@@ -182,6 +186,55 @@ class History:
         out = lagrange(times[idx], [t])[0] @ values[idx].reshape(len(idx), -1)
         return float(out[0]) if values.ndim == 1 else out.reshape(values.shape[1:])
 
+    # ---------------------------------------------------------------- looking at it
+    def __repr__(self):
+        if not self._entries:
+            return f"History(no states; layers {self.layers})"
+        from .display import inline, key_numbers
+        t = self.t
+        return (f"History({len(self)} states, t from {t[0]:g} to {t[-1]:g}, {self.meta.get('steps', '?')} steps, "
+                f"{len(self.layers)} layer(s) {', '.join(self.layers)} on {len(self.R)} nodes; last: "
+                f"{inline(key_numbers(self.state(len(self) - 1)))})")
+
+    def _repr_html_(self):
+        from .display import key_numbers, quantity_rows, table
+        if not self._entries:
+            return table("History: no states yet", [])
+        meta = [["states", len(self), ""], ["time", f"{self.t[0]:g} to {self.t[-1]:g}", "-"]]
+        meta += [[k, self.meta[k], ""] for k in ("method", "rtol", "nodes_per_layer", "steps") if k in self.meta]
+        meta += [["layers", ", ".join(f"{n} (R {self.R[s.start]:.4g} to {self.R[s.stop - 1]:.4g} mm)"
+                                      for n, s in zip(self.layers, self.slices)), ""]]
+        last = quantity_rows(key_numbers(self.state(len(self) - 1)))
+        return (table("History", meta, ["", "value", "unit"])
+                + table("last state", last, ["quantity", "value", "unit"]))
+
+    def plot(self, *names, ax=None, fig=None, times=None):
+        """Plot the run and return the :class:`~matplotlib.figure.Figure` (the backend is untouched).
+
+        No names: the overview (:func:`biogrowth.plotting.plot_history`) on ``fig``. A per-node
+        quantity (``"sigma_tt"``, ``"g"``): its profiles through the wall at ``times`` (default the
+        output times) on ``ax``. Otherwise the named scalars (``"thickness"``, ``"r_i"``) or faces of
+        a field (``"g_inner"``, ``"sigma_tt_outer"``) against time on ``ax``.
+        """
+        from . import plotting
+        if not names:
+            return plotting.plot_history(self, fig=fig)
+        if len(names) == 1 and names[0] in QUANTITIES and np.ndim(self[names[0]]) == 2:
+            return plotting.plot_profiles(self, names[0], times=times, ax=ax)
+        return plotting.plot_time(self, names, ax=ax)
+
+    def to_dataframe(self, fields=None, form="wide"):
+        """A pandas ``DataFrame`` (:func:`biogrowth.export.history_dataframe`): scalars over time,
+        ``fields`` by node (``form="wide"``) or in long form; units in ``df.attrs["units"]``."""
+        from .export import history_dataframe
+        return history_dataframe(self, fields, form)
+
+    def to_xarray(self):
+        """An xarray ``Dataset`` (:func:`biogrowth.export.history_dataset`): fields over time x radius,
+        units and descriptions as attributes."""
+        from .export import history_dataset
+        return history_dataset(self)
+
     # ---------------------------------------------------------------- files
     def save(self, path):
         """Write a lossless ``.npz`` (arrays plus JSON metadata)."""
@@ -211,9 +264,12 @@ class History:
         return h
 
     def to_csv(self, path):
-        """One row per state: the scalars, per-layer thickness, and ``g``, ``sigma_tt`` at the ends."""
+        """One row per state: the scalars, per-layer thickness, and ``g``, ``sigma_tt`` at the ends;
+        each header ``name [unit]``."""
         cols = SCALARS + ["thickness:" + n for n in self.layers]
         header = cols + ["g_inner", "g_outer", "hoop_inner", "hoop_outer"]
         data = np.column_stack([self[c] for c in cols] + [
             self["g"][:, 0], self["g"][:, -1], self["sigma_tt"][:, 0], self["sigma_tt"][:, -1]])
-        np.savetxt(path, data, delimiter=",", header=",".join(header), comments="", fmt="%.17g")
+        from .export import with_unit
+        np.savetxt(path, data, delimiter=",", header=",".join(with_unit(c) for c in header), comments="",
+                   fmt="%.17g")

@@ -1,49 +1,181 @@
-"""Plots of a run (matplotlib is imported only here, lazily)."""
+"""Plots of a run. Every function draws on the ``ax`` (or ``fig``) it is given, or on a new
+figure, and returns the :class:`~matplotlib.figure.Figure`; saving is the caller's
+``fig.savefig(...)``. Nothing here changes the matplotlib backend (only the command line picks a
+non-interactive one), so plots show inline in a notebook and in a window from a script.
+
+Axes are labelled with each quantity's description and unit from
+:data:`biogrowth.history.QUANTITIES`, so any recorded quantity plots the same way.
+"""
 from __future__ import annotations
 
+import numpy as np
 
-def plot_history(history, path, title=""):
-    """Three panels: g at the inner/outer wall vs t, thickness vs t, hoop stress vs R at the outputs."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    import numpy as np
+from .history import QUANTITIES
 
-    t = history.t
-    fig, ax = plt.subplots(1, 3, figsize=(13, 3.8), constrained_layout=True)
-    ax[0].plot(t, history["g"][:, 0], label="$R = R_i$")
-    ax[0].plot(t, history["g"][:, -1], "--", label="$R = R_o$")
-    ax[0].set(xlabel="time $t$ (-)", ylabel="growth factor $g$ (-)", title="growth")
-    ax[0].legend()
-    ax[1].plot(t, history["thickness"], label="wall")
-    if len(history.layers) > 1:
-        for name in history.layers:
-            ax[1].plot(t, history["thickness:" + name], ":", label=name)
-    ax[1].set(xlabel="time $t$ (-)", ylabel=r"thickness $\Delta r$ (mm)", title="wall thickness")
-    ax[1].legend()
-    times = history.meta.get("output_times") or [t[-1]]
-    for tk in times:
-        k = int(np.flatnonzero(t == tk)[-1]) if np.any(t == tk) else len(t) - 1
-        ax[2].plot(history.R, history["sigma_tt"][k], marker=".", label=f"t = {tk:g}")
-    ax[2].set(xlabel="referential radius $R$ (mm)", ylabel=r"hoop stress $\sigma_{\theta\theta}$ (kPa)",
-              title="hoop stress")
-    ax[2].legend()
-    if title:
-        fig.suptitle(title)
-    fig.savefig(path, dpi=120)
-    plt.close(fig)
+#: how the loading phases before growth are shaded (MODEL.md §5, §7: M_h is frozen at t_h, g = 1 before onset)
+PHASE_COLORS = ("#dbe9f6", "#fde2cf")
 
 
-# ---------------------------------------------------------------------------- residual stress (MODEL.md §12)
-def _figure_and_axes(ax, **kwargs):
-    """``ax`` and its figure, or a new figure with one axes (the backend is left as it is)."""
+def label(name: str) -> str:
+    """``description (unit)`` of a recorded quantity, for an axis."""
+    if name.startswith("thickness:"):
+        return f"thickness of {name[10:]} (mm)"
+    unit, description = QUANTITIES.get(name, ("", name))
+    description = description.removesuffix(" at the nodes")
+    return f"{description} ({unit})" if unit else description
+
+
+def new_figure(fig=None, size=(6.4, 4.2)):
+    """``fig`` sized ``size`` (inches) with a constrained layout, or a new pyplot figure so (shown
+    by the user's backend: inline in a notebook, a window from a script)."""
+    if fig is None:
+        import matplotlib.pyplot as plt
+
+        return plt.figure(figsize=size, layout="constrained")
+    fig.set_size_inches(size)
+    fig.set_layout_engine("constrained")
+    return fig
+
+
+def new_axes(ax=None, **figure):
+    """``(fig, ax)``: the given Axes and its Figure, or a new pyplot figure with one Axes."""
     if ax is not None:
         return ax.figure, ax
     import matplotlib.pyplot as plt
-    fig, ax = plt.subplots(constrained_layout=True, **kwargs)
-    return fig, ax
+
+    fig = plt.figure(**{"layout": "constrained", **figure})
+    return fig, fig.add_subplot()
 
 
+def mark_phases(ax, history):
+    """Shade the loading before growth and mark the onset (times from the history's meta):
+    ``[0, t_h]`` the ramp to the set point (normotensive), ``[t_h, t_onset]`` to the hypertensive
+    pressure, a line at the onset of growth."""
+    t_h, t_on = history.meta.get("homeostatic_time"), history.meta.get("onset_time")
+    if t_h is None or t_on is None:
+        return
+    t, p = history.t, history["p_i"]
+
+    def rises(a, b):
+        inside = (t >= a) & (t <= b)
+        return inside.sum() > 1 and p[inside][-1] > p[inside][0]
+
+    spans = ((0.0, t_h, "normotensive ramp" if rises(0.0, t_h) else "to the set point"),
+             (t_h, t_on, "hypertensive ramp" if rises(t_h, t_on) else "set point to onset"))
+    for (a, b, text), color in zip(spans, PHASE_COLORS):
+        if b > a:
+            ax.axvspan(a, b, color=color, lw=0, zorder=0)
+            ax.text(a, 0.97, f" {text}", transform=ax.get_xaxis_transform(), ha="left", va="top",
+                    rotation=90, fontsize=7, color="0.35")
+    ax.axvline(t_on, color="0.45", lw=0.8, ls="--", zorder=1)
+    ax.text(t_on, 0.02, " onset", transform=ax.get_xaxis_transform(), fontsize=7, color="0.35")
+
+
+def _legend(ax, **kw):
+    """A legend only where it tells lines apart (never one entry)."""
+    if len(ax.get_legend_handles_labels()[1]) > 1:
+        ax.legend(**{"fontsize": 8, **kw})
+
+
+def plot_time(history, names=("g_inner", "g_outer"), ax=None, phases=True):
+    """Quantities against time: scalars (``thickness``, ``r_i``, ``p_i``, ``thickness:<layer>``...)
+    and fields at the wall's faces (``<field>_inner``, ``<field>_outer``, e.g. ``g_inner``).
+    The y label is the first quantity's; with ``phases`` the loading before growth is marked."""
+    fig, ax = new_axes(ax)
+    names = [names] if isinstance(names, str) else list(names)
+    for name in names:
+        values, base = _series(history, name)
+        ax.plot(history.t, values, "--" if name.endswith("_outer") else "-", label=_line_label(name))
+    ax.set(xlabel="time $t$ (-)", ylabel=label(_series(history, names[0])[1]))
+    if phases:
+        mark_phases(ax, history)
+    _legend(ax)
+    return fig
+
+
+def _series(history, name):
+    """The values of ``name`` over time and the recorded quantity they come from."""
+    for face, k in (("_inner", 0), ("_outer", -1)):
+        field = name.removesuffix(face)
+        if name.endswith(face) and field in QUANTITIES and np.ndim(history[field]) == 2:
+            return history[field][:, k], field
+    return history[name], name
+
+
+def _line_label(name):
+    if name.endswith("_inner"):
+        return "at $R_i$"
+    if name.endswith("_outer"):
+        return "at $R_o$"
+    if name.startswith("thickness:"):
+        return name[10:]
+    return "wall" if name == "thickness" else QUANTITIES.get(name, ("", name))[1]
+
+
+def plot_profiles(history, name="sigma_tt", times=None, ax=None, colorbar=True):
+    """A field against the referential radius ``R`` at ``times`` (default: the output times).
+
+    Each layer is drawn as its own line (no line across an interface) over a band of its own;
+    several times are told apart by a colour scale (with a colour bar), one time by a plain line.
+    """
+    import matplotlib as mpl
+
+    fig, ax = new_axes(ax)
+    times = _times(history, times)
+    norm = mpl.colors.Normalize(min(times), max(times) if max(times) > min(times) else min(times) + 1)
+    cmap = mpl.colormaps["viridis"]
+    shade_layers(ax, history)
+    for t in times:
+        values = history.at(t, name)
+        color = cmap(norm(t)) if len(times) > 1 else "C0"
+        for s in history.slices:
+            ax.plot(history.R[s], values[s], marker=".", ms=3, color=color)
+    ax.set(xlabel="referential radius $R$ (mm)", ylabel=label(name))
+    if len(times) > 1 and colorbar:
+        fig.colorbar(mpl.cm.ScalarMappable(norm=norm, cmap=cmap), ax=ax, label="time $t$ (-)")
+    elif len(times) == 1:
+        ax.set_title(f"t = {times[0]:g}", fontsize=9)
+    return fig
+
+
+def shade_layers(ax, history):
+    """Alternate light bands over the layers, each named at the top (nothing for a single layer)."""
+    if len(history.layers) < 2:
+        return
+    for k, (layer, s) in enumerate(zip(history.layers, history.slices)):
+        lo, hi = history.R[s.start], history.R[s.stop - 1]
+        if k % 2:
+            ax.axvspan(lo, hi, color="0.93", lw=0, zorder=0)
+        ax.text((lo + hi) / 2, 0.98, layer, transform=ax.get_xaxis_transform(), ha="center", va="top",
+                fontsize=7, color="0.35")
+
+
+def _times(history, times):
+    if times is None:
+        times = history.meta.get("output_times") or [float(history.t[-1])]
+    t = history.t
+    return [float(x) for x in np.atleast_1d(times) if t[0] <= x <= t[-1]] or [float(t[-1])]
+
+
+def plot_history(history, fig=None, title=""):
+    """The overview of a run on ``fig`` (a new figure if None): growth at the faces of the wall
+    against time, the wall thickness (and each layer's), and the hoop stress through the wall at
+    the output times. Loading phases are shaded, the onset is marked."""
+    fig = new_figure(fig, (13, 3.8))
+    ax = fig.subplots(1, 3)
+    plot_time(history, ["g_inner", "g_outer"], ax=ax[0])
+    ax[0].set_title("growth at the faces of the wall")
+    names = ["thickness"] + (["thickness:" + n for n in history.layers] if len(history.layers) > 1 else [])
+    plot_time(history, names, ax=ax[1])
+    ax[1].set(title="wall thickness", ylabel="thickness (mm)")
+    plot_profiles(history, "sigma_tt", ax=ax[2])
+    ax[2].set_title("hoop stress through the wall")
+    if title:
+        fig.suptitle(title)
+    return fig
+
+
+# ---------------------------------------------------------------------------- residual stress (MODEL.md §12)
 def _residual(source):
     from .residual import ResidualStress, residual_stress
     return source if isinstance(source, ResidualStress) else residual_stress(source)
@@ -53,7 +185,7 @@ def plot_residual_stress(source, ax=None, label=None):
     """The residual stresses of the unloaded, closed ring through the wall: hoop, radial and axial
     Cauchy stress (kPa) against the referential radius (mm). ``source`` is a :class:`State`, an ungrown
     :class:`Artery` (its opening angles) or a :class:`ResidualStress`; returns the Figure."""
-    fig, ax = _figure_and_axes(ax, figsize=(6, 4))
+    fig, ax = new_axes(ax, figsize=(6, 4))
     ring = _residual(source).ring
     prefix = f"{label}: " if label else ""
     for name, style, symbol in (("sigma_tt", "-", r"\theta\theta"), ("sigma_rr", "--", "rr"), ("sigma_zz", ":", "zz")):
@@ -68,7 +200,6 @@ def plot_residual_stress(source, ax=None, label=None):
 def _annulus(r_in, r_out, angle, n=241):
     """Outline ``(x, y)`` of a wall between radii ``r_in``, ``r_out`` that subtends ``angle`` degrees,
     its gap (the cut) centred on the top; more than 360 degrees overlaps itself."""
-    import numpy as np
     gap = 360.0 - angle
     phi = np.radians(np.linspace(90.0 + 0.5 * gap, 450.0 - 0.5 * gap, n))
     x = np.concatenate([r_out * np.cos(phi), r_in * np.cos(phi[::-1]), [r_out * np.cos(phi[0])]])
@@ -80,7 +211,7 @@ def plot_opened_sector(source, ax=None):
     """The unloaded ring and, beside it, the sector it springs open into when cut once radially
     (MODEL.md §12), both drawn to scale (mm), layer interfaces as thin arcs. ``source`` as for
     :func:`plot_residual_stress`; returns the Figure."""
-    fig, ax = _figure_and_axes(ax, figsize=(7, 4))
+    fig, ax = new_axes(ax, figsize=(7, 4))
     res = _residual(source)
     ring, opened = res.ring, res.opened
     # the faces and the interfaces: where R repeats (the layers' shared nodes) or ends
@@ -113,7 +244,7 @@ def plot_opened_sector(source, ax=None):
 def plot_opening_angle(histories, ax=None):
     """The opening angle of the cut state (degrees, MODEL.md §12) against time, for a :class:`History`
     or ``{label: History}``; returns the Figure."""
-    fig, ax = _figure_and_axes(ax, figsize=(6, 4))
+    fig, ax = new_axes(ax, figsize=(6, 4))
     items = histories.items() if isinstance(histories, dict) else [("", histories)]
     for label, h in items:
         ax.plot(h.t, h["opening_angle"], label=label or None)

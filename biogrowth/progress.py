@@ -1,65 +1,37 @@
-"""Progress of long work: a one-line bar on stderr, drawn only on a terminal."""
+"""Progress of long work (sweeps, figures, runs): a ``tqdm.auto`` bar, a widget in a notebook and
+a line on stderr in a terminal, shown only once the work has taken ``DELAY_S`` seconds."""
 from __future__ import annotations
 
-import math
 import sys
-import time
+
+#: a bar appears only after this long (quick work prints nothing)
+DELAY_S = 2.0
 
 
-class Progress:
-    """A one-line progress bar on stderr, drawn only when the stream is a terminal."""
+def _bar_class():
+    """``(class, in a notebook)``: tqdm's notebook bar where a notebook runs with ipywidgets,
+    else its terminal bar."""
+    from tqdm.auto import tqdm
+    from tqdm.notebook import tqdm as notebook
+    from tqdm.std import tqdm as plain
 
-    def __init__(self, total, label="sweep", stream=None, enabled=None, width=28, interval=0.1):
-        self.stream = sys.stderr if stream is None else stream
-        if enabled is None:
-            try:
-                enabled = bool(self.stream.isatty())
-            except (AttributeError, ValueError):
-                enabled = False
-        self.enabled, self.total, self.label, self.width, self.interval = enabled, total, label, width, interval
-        self.done = self.failed = 0
-        self.start = time.perf_counter()
-        self._drawn = 0.0
-        self._any = False
-
-    def update(self, failed=False):
-        self.done += 1
-        self.failed += bool(failed)
-        self.draw(force=self.done >= self.total)
-
-    def line(self) -> str:
-        frac = self.done / self.total if self.total else 1.0
-        full = int(round(frac * self.width))
-        elapsed = time.perf_counter() - self.start
-        eta = elapsed / self.done * (self.total - self.done) if self.done else float("nan")
-        text = (f"{self.label} [{'#' * full}{'.' * (self.width - full)}] {self.done}/{self.total}"
-                f" {100 * frac:3.0f}%  {_clock(elapsed)}")
-        if self.done < self.total and self.done:
-            text += f"  eta {_clock(eta)}"
-        if self.failed:
-            text += f"  {self.failed} failed"
-        return text
-
-    def draw(self, force=False):
-        if not self.enabled or not self.total:
-            return
-        now = time.perf_counter()
-        if not force and now - self._drawn < self.interval:
-            return
-        self._drawn = now
-        self.stream.write("\r" + self.line() + "\x1b[K")
-        self.stream.flush()
-        self._any = True
-
-    def close(self):
-        if self.enabled and self._any:
-            self.stream.write("\n")
-            self.stream.flush()
+    if not issubclass(tqdm, notebook):
+        return plain, False
+    try:
+        import ipywidgets  # noqa: F401 -- the notebook bar draws with it
+    except ImportError:
+        return plain, False
+    return tqdm, True
 
 
-def _clock(seconds) -> str:
-    if not math.isfinite(seconds):
-        return "?"
-    m, s = divmod(int(round(seconds)), 60)
-    h, m = divmod(m, 60)
-    return f"{h}:{m:02d}:{s:02d}" if h else f"{m}:{s:02d}"
+def progress_bar(total, desc, enabled=None, unit="it", **kw):
+    """A tqdm bar of ``total`` steps. ``enabled``: None shows it where someone watches (a notebook,
+    or stderr on a terminal), True always, False never (``progress=False``, ``--no-progress``)."""
+    cls, notebook = _bar_class()
+    if enabled is None:
+        try:
+            enabled = notebook or sys.stderr.isatty()
+        except (AttributeError, ValueError):
+            enabled = False
+    return cls(total=total, desc=desc, disable=not enabled, unit=unit, delay=DELAY_S, dynamic_ncols=True,
+               leave=True, **kw)

@@ -103,6 +103,13 @@ class Protocol:
             times.add(self.force_control_from)
         return sorted(times)
 
+    def __repr__(self):
+        unit = {"stretch": "", "force": " kPa mm^2", "closed_end": " kPa mm^2"}[self.mode]
+        held = ("" if self.force_control_from is None
+                else f", then the wall force reached at t = {self.force_control_from:g} held")
+        return (f"Protocol(pressure {self.pressure.to_scene()} kPa, axial {self.mode} "
+                f"{self.axial.to_scene()}{unit}{held})")
+
     def to_scene(self) -> dict:
         key = {"stretch": "stretch", "force": "force", "closed_end": "closed_end_force"}[self.mode]
         axial = {key: self.axial.to_scene()}

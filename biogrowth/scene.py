@@ -25,6 +25,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Fie
 from .artery import MAX_LAYERS, Artery, Layer, check_name
 from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
                      one_line, short_repr)
+from .export import summary_units
 from .registry import build_law, first_error, law_to_scene, suggest
 from .residual import opening_angle
 from .protocol import Protocol
@@ -285,6 +286,24 @@ class Scene:
         """The scene mapping that rebuilds this scene (the round trip of ``load_scene``)."""
         return scene_dict(self.name, self.artery, self.protocol, self.growth.homeostatic_time,
                           self.growth.onset_time, **self.run.model_dump())
+
+    def __repr__(self):
+        layers = ", ".join(f"{layer.name} {layer.inner_radius:g}-{layer.outer_radius:g} mm {layer.elastic.law}"
+                           for layer in self.artery)
+        return (f"Scene({self.name!r}: {layers}; homeostatic_time {self.growth.homeostatic_time:g}, onset_time "
+                f"{self.growth.onset_time:g}, end_time {self.run.end_time:g}, outputs {list(self.run.output_times)})")
+
+    def _repr_html_(self):
+        from .display import table
+        layers = [[layer.name, f"{layer.inner_radius:g} to {layer.outer_radius:g}"] for layer in self.artery]
+        laws = [[layer.name, kind, ", ".join(f"{k}={v}" for k, v in law_to_scene(getattr(layer, kind)).items())]
+                for layer in self.artery for kind in ("elastic", "growth_energy", "dissipation")]
+        settings = [["loading", repr(self.protocol).removeprefix("Protocol(").removesuffix(")")],
+                    ["growth", f"homeostatic_time {self.growth.homeostatic_time:g}, onset_time {self.growth.onset_time:g}"],
+                    ["run", ", ".join(f"{k}={v}" for k, v in self.run.model_dump().items())]]
+        return (table(f"Scene {self.name}", layers, ["layer", "radii (mm)"])
+                + table("laws", laws, ["layer", "kind", "parameters (kPa, degrees)"])
+                + table("loading and run", settings))
 
     def settings(self) -> dict:
         """The keyword arguments of :class:`Simulation` that the scene's ``growth`` and ``run`` ask for."""
@@ -638,6 +657,7 @@ def summarize(scene: Scene, sim: Simulation, history, steady=None) -> dict:
             out["steady_state"]["opening_angle"] = opening_angle(steady)
     out["solver"] = {"method": sim.method, "nodes_per_layer": list(sim.model.nodes_per_layer),
                      "rtol": sim.rtol, "steps": sim.steps, "wall_s": sim.wall_time}
+    out["units"] = summary_units(out)
     return out
 
 

@@ -113,7 +113,8 @@ class Simulation:
         #: one History per variant; ``history`` is the only one when there is one variant
         self.histories = [History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
                                   meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer,
-                                        "output_times": self.output_times}, model=m, variant=v) for v in range(V)]
+                                        "output_times": self.output_times, "homeostatic_time": t_h,
+                                        "onset_time": t_on}, model=m, variant=v) for v in range(V)]
         self.history = self.histories[0] if V == 1 else None
         self.t = 0.0
         # the state of every variant: g's degrees of freedom (V, n_dof), the bookkeeping (V, 4), (s, lam)
@@ -131,6 +132,13 @@ class Simulation:
         self._last = None               # fields of the last equilibrium before onset (equilibrium derivatives)
         self._E0 = None
         self._record_equilibria([0.0], 0.0)
+
+    def __repr__(self):
+        layers = ", ".join(layer.name for layer in self.artery)
+        which = f"{self.variants} variants of " if self.batched else ""
+        return (f"Simulation({which}{len(self.artery)} layer(s) {layers} on {sum(self.model.nodes_per_layer)} nodes, "
+                f"t = {self.t:g}, {self.steps} steps, {self.method} rtol {self.rtol:g}, "
+                f"homeostatic_time {self.homeostatic_time:g}, onset_time {self.onset_time:g})")
 
     # ------------------------------------------------------------------ events and loads
     def events(self, t_end):

@@ -50,5 +50,5 @@ steady = sim.steady_state()
 print(f"steady  {steady['g'][0]:9.5f} {steady['g'][-1]:9.5f} {steady['thickness']:15.5f}")
 
 history.meta["output_times"] = [5.0, 10.0, 20.0]   # the times the hoop-stress panel shows
-plot_history(history, out / "quickstart.png", title="single-layer HGO artery")
+plot_history(history, title="single-layer HGO artery").savefig(out / "quickstart.png", dpi=110)
 print(f"wrote {out / 'quickstart.png'}")

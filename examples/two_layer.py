@@ -46,7 +46,7 @@ for name in history.layers:
     print(f"{name}: thickness {change:+.1%} from t = 5 (normotensive) to t = 20")
 
 history.meta["output_times"] = [5.0, 10.0, 20.0]
-plot_history(history, out / "two_layer.png", title="media + adventitia")
+plot_history(history, title="media + adventitia").savefig(out / "two_layer.png", dpi=110)
 history.to_csv(out / "two_layer.csv")            # a spreadsheet opens it
 history.save(out / "two_layer.npz")              # bg.History.load(...) reads it back losslessly
 print(f"wrote {out / 'two_layer.png'}, two_layer.csv, two_layer.npz")

@@ -26,7 +26,7 @@ def test_figure_uses_only_its_declared_builtin_scenes(figure, short_history):
         asked.append(name)
         return short_history
 
-    fig = FIGURES[figure](run, plt)
+    fig = FIGURES[figure](run)
     plt.close(fig)
     assert set(asked) == set(scenes_of(figure))
     assert set(asked) <= set(builtin_scenes())
@@ -38,6 +38,6 @@ def test_figure_uses_only_its_declared_builtin_scenes(figure, short_history):
 
 
 def test_make_figures_writes_pngs(tmp_path):
-    written = make_figures(tmp_path, ["fig5", "fig6"], progress=lambda *_: None, workers=1)
+    written = make_figures(tmp_path, ["fig5", "fig6"], report=lambda *_: None, workers=1)
     assert [p.name for p in written] == ["fig5.png", "fig6.png"]
     assert all(p.stat().st_size > 10_000 for p in written)

@@ -6,8 +6,6 @@ rtol 1e-5.
 """
 from __future__ import annotations
 
-import argparse
-import io
 import json
 import math
 import os
@@ -24,9 +22,8 @@ import pytest
 from biogrowth import register_law
 from biogrowth.constitutive import NeoHookean
 from biogrowth.errors import InvalidInputError
-from biogrowth.cli import add_sweep_command, parse_params
+from biogrowth.cli import build_parser, parse_params
 from biogrowth.figures import figure4_via_sweep
-from biogrowth.progress import Progress
 from biogrowth.studies import SweepResult, apply_parameters, base_dict, expand_grid, latin_hypercube, resolve_parameter, sweep
 from biogrowth.studies.executors import SerialExecutor, make_executor, usable_cpus
 from biogrowth.studies.results import JSONL
@@ -170,7 +167,8 @@ def test_a_failing_variant_is_a_row_not_a_lost_sweep(tmp_path):
     lines = (tmp_path / JSONL).read_text().splitlines()
     assert len(lines) == 3 and all(json.loads(line)["row"]["status"] for line in lines)
     csv_lines = (tmp_path / "sweep.csv").read_text().splitlines()
-    assert csv_lines[0].startswith("K,dp0_fraction,status,error,wall_s") and len(csv_lines) == 4
+    assert csv_lines[0].startswith("K,dp0_fraction,status,error,wall_s [s]") and len(csv_lines) == 4
+    assert "t11.thickness [mm]" in csv_lines[0] and "t11.g_inner [-]" in csv_lines[0]
 
 
 def test_resume_skips_what_is_done(tmp_path):
@@ -184,8 +182,9 @@ def test_resume_skips_what_is_done(tmp_path):
     result = sweep(BASE, samples, executor=counting, out=tmp_path, overrides=FAST, progress=False)
     assert counting.calls == 2 and result.skipped == 1
     assert result.column("kappa_g") == [100.0, 10.0, 1.0] and result.column("status") == ["ok"] * 3
-    stored = SweepResult.read(tmp_path)
-    assert len(stored) == 3
+    stored = SweepResult.read(tmp_path)                                   # in variant order, with its parameters
+    assert len(stored) == 3 and stored.parameters == ["kappa_g"] and stored.column("kappa_g") == [100.0, 10.0, 1.0]
+    assert [r["t11.thickness"] for r in stored] == result.column("t11.thickness")
     counting = Counting()
     again = sweep(BASE, samples, executor=counting, out=tmp_path, overrides=FAST, progress=False)
     assert counting.calls == 0 and again.skipped == 3
@@ -223,26 +222,29 @@ def test_sensitivities():
         sweep(BASE, {"kappa_g": [1.0]}, overrides=FAST, sensitivities=["k2"])
 
 
-def test_progress_bar_only_on_a_terminal():
-    class Tty(io.StringIO):
-        def isatty(self):
-            return True
+def test_progress_bar_is_tqdm_and_can_be_switched_off(capsys, monkeypatch):
+    """The bar is tqdm's (a widget in a notebook, a line on stderr in a terminal), shown after 2 s
+    of work, where someone watches (not into a pipe or a file); ``progress=False`` never."""
+    import biogrowth.progress as progress
+    from tqdm.std import tqdm
 
-    tty, plain = Tty(), io.StringIO()
-    for stream in (tty, plain):
-        bar = Progress(3, stream=stream, interval=0)
-        for k in range(3):
-            bar.update(failed=k == 1)
-        bar.close()
-    assert plain.getvalue() == ""
-    text = tty.getvalue()
-    assert "\r" in text and "3/3 100%" in text and "1 failed" in text and text.endswith("\n")
+    bar = progress.progress_bar(3, "sweep", True, unit="variant")
+    assert isinstance(bar, tqdm) and not bar.disable and bar.delay == progress.DELAY_S
+    bar.close()
+    assert progress.progress_bar(3, "sweep", False).disable
+    assert progress.progress_bar(3, "sweep", None).disable          # pytest's stderr is no terminal
+    monkeypatch.setattr(progress, "DELAY_S", 0)
+    sweep(BASE, {"kappa_g": [100.0, 1.0]}, executor="serial", overrides=FAST, progress=True,
+          sensitivities=True)
+    err = capsys.readouterr().err
+    assert "sweep: 100%" in err and "2/2" in err and "variant" in err
+    sweep(BASE, {"kappa_g": [100.0, 1.0]}, executor="serial", overrides=FAST, progress=False)
+    assert capsys.readouterr().err == ""
 
 
 # ------------------------------------------------------------------------------ command and Fig. 4
 def test_sweep_command(tmp_path, capsys):
-    parser = argparse.ArgumentParser()
-    add_sweep_command(parser.add_subparsers(dest="command"))
+    parser = build_parser()
     out = tmp_path / "out"
     args = parser.parse_args(["sweep", BASE, "--param", "kappa_g=100,1", "--param", "K=30,-1",
                               "--set", "run.end_time=11", "--set", "run.output_times=10,11",

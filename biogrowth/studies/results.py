@@ -7,6 +7,7 @@ import io
 import json
 import math
 import os
+import re
 from pathlib import Path
 
 import numpy as np
@@ -15,7 +16,7 @@ from ..errors import InvalidInputError
 from ..files import atomic_text
 
 #: the file names a sweep writes into its ``out`` folder
-JSONL, CSV, BASE = "sweep.jsonl", "sweep.csv", "base_scene.json"
+JSONL, CSV, BASE, INDEX = "sweep.jsonl", "sweep.csv", "base_scene.json", "sweep-index.json"
 
 
 class SweepResult:
@@ -69,11 +70,36 @@ class SweepResult:
         return (f"SweepResult({len(self.rows)} rows, {len(self.failed)} failed, parameters {self.parameters}, "
                 f"{len(self.columns)} columns)")
 
+    def headline(self) -> list[str]:
+        """The outputs a reader looks at first: the last output time's thickness and ``g`` at the
+        lumen, and the steady state's ``g`` there (when the sweep has them)."""
+        columns = self.columns
+        outputs = [c for c in columns if re.fullmatch(r"t[-+0-9.e]+\.(thickness|g_inner)", c)][-2:]
+        return outputs + [c for c in ("steady.g_inner",) if c in columns]
+
+    def _repr_html_(self, limit=20):
+        from ..display import table
+        from ..export import with_unit
+        columns = self.columns
+        shown = self.parameters + ["status"] + self.headline()
+        rows = [[row.get(c, "") for c in shown] for row in self.rows[:limit]]
+        more = f", first {limit} shown" if len(self.rows) > limit else ""
+        return table(f"SweepResult: {len(self.rows)} variants, {len(self.failed)} failed, {len(columns)} columns{more}",
+                     rows, [with_unit(c) for c in shown])
+
+    def to_dataframe(self):
+        """The rows as a pandas ``DataFrame`` in variant order; units in ``df.attrs["units"]``
+        (:func:`biogrowth.export.sweep_dataframe`)."""
+        from ..export import sweep_dataframe
+        return sweep_dataframe(self)
+
     def csv_text(self) -> str:
+        """The table as CSV text; output headers carry their unit (``t20.thickness [mm]``)."""
+        from ..export import with_unit
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
         columns = self.columns
-        writer.writerow(columns)
+        writer.writerow([c if c in self.parameters else with_unit(c) for c in columns])
         for row in self.rows:
             writer.writerow(["" if row.get(c) is None else _cell(row.get(c)) for c in columns])
         return buf.getvalue()
@@ -87,14 +113,26 @@ class SweepResult:
         text = "".join(json.dumps({"key": k, "row": r}) + "\n" for k, r in zip(self.keys, self.rows))
         atomic_text(Path(path), text)
 
+    def save(self, out: Path):
+        """Write ``out/sweep.csv`` and ``out/sweep-index.json`` (the parameters and the row keys in
+        variant order, which :meth:`read` restores; the rows themselves are in ``sweep.jsonl``)."""
+        self.to_csv(out / CSV)
+        atomic_text(out / INDEX, json.dumps({"parameters": self.parameters, "keys": self.keys}) + "\n")
+
     @classmethod
     def read(cls, path) -> "SweepResult":
-        """The rows stored in a ``sweep.jsonl`` (or a folder holding one), in file order."""
+        """The rows of a sweep's folder (or its ``sweep.jsonl``): in variant order with the
+        parameters of the last sweep that finished there, then any other rows in file order."""
         path = Path(path)
-        if path.is_dir():
-            path = path / JSONL
+        folder, path = (path, path / JSONL) if path.is_dir() else (path.parent, path)
         stored = read_jsonl(path)
-        return cls([r for r in stored.values()], keys=list(stored))
+        try:
+            index = json.loads((folder / INDEX).read_text(encoding="utf-8"))
+            keys, parameters = [str(k) for k in index["keys"]], [str(p) for p in index["parameters"]]
+        except (OSError, ValueError, TypeError, KeyError):
+            keys, parameters = [], []
+        keys = [k for k in keys if k in stored] + [k for k in stored if k not in keys]
+        return cls([stored[k] for k in keys], parameters, keys=keys)
 
 
 def _cell(value):

@@ -30,11 +30,11 @@ from concurrent.futures import FIRST_COMPLETED, wait
 
 from ..errors import BiogrowthError, InvalidInputError, check_number, one_line
 from ..files import atomic_text
-from ..progress import Progress
+from ..progress import progress_bar
 from . import designs
 from .executors import SerialExecutor, make_executor
 from .parameters import apply_resolved, base_dict, resolve_parameter
-from .results import BASE, CSV, JSONL, RowLog, SweepResult, finite, output_folder, read_jsonl
+from .results import BASE, JSONL, RowLog, SweepResult, finite, output_folder, read_jsonl
 from .tasks import check_batch_size, run_batch, task_size
 
 #: outputs whose sensitivities ``sweep(..., sensitivities=True)`` reports (suffixes of the columns)
@@ -80,7 +80,8 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
       ``sens[name].<output>`` = d log(output) / d log(name), by central differences with the
       relative step ``sensitivity_step`` (2 more runs per variant and name); outputs are the
       columns ending in ``sensitivity_outputs`` (default :data:`SENSITIVITY_OUTPUTS`);
-    * ``progress`` -- a progress bar on stderr: None draws it when stderr is a terminal;
+    * ``progress`` -- a progress bar (``tqdm.auto``: a widget in a notebook, a line on stderr in a
+      terminal, after 2 s): None shows it where someone watches, False never, True always;
     * ``batch_size`` -- variants per task, run together as batches of variants of one shape
       (:func:`run_batch`: one vectorised simulation, common steps); tasks are cut in variant order,
       so that the batches -- and the numbers -- are the same on every executor. None (default):
@@ -168,7 +169,16 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
     waiting = {k for k in todo if k not in rows}
     results: dict[str, dict] = {}
 
-    bar = Progress(len(todo), enabled=progress)
+    bar = progress_bar(len(todo), "sweep", progress, unit="variant")
+    failures = 0
+
+    def tick(failed):
+        nonlocal failures
+        if failed:
+            failures += 1
+            bar.set_postfix(failed=failures, refresh=False)
+        bar.update()
+
     log = None
     if out is not None:
         log = RowLog(out / JSONL, resume)
@@ -179,7 +189,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
 
     for k in sorted(k for k in rows if k in persist):
         write(k)
-        bar.update(failed=True)
+        tick(True)
 
     dependents: dict[str, list[int]] = {}
     for k in sorted(waiting):
@@ -202,7 +212,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
         rows[k] = row
         waiting.discard(k)
         write(k)
-        bar.update(failed=row["status"] != "ok")
+        tick(row["status"] != "ok")
 
     # tasks depend on the variants alone, never on the executor: the same batches, the same numbers
     size = task_size(len(needed), batch_size)
@@ -211,7 +221,6 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
     limit = 1 if isinstance(pool, SerialExecutor) else max(len(queue), 1)
     inflight: dict = {}
     try:
-        bar.draw(force=True)
         while queue or inflight:
             while queue and len(inflight) < limit:
                 chunk = queue.pop(0)
@@ -245,7 +254,7 @@ def sweep(base_scene, grid_or_samples, executor=None, out=None, resume=True, *, 
     result = SweepResult([rows[k] for k in range(len(plans))], names, skipped=len(plans) - len(todo),
                          keys=[plan[0] for plan in plans])
     if out is not None:
-        result.to_csv(out / CSV)
+        result.save(out)
     return result
 
 
