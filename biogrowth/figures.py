@@ -179,16 +179,17 @@ OPENING = {"HGO, $\\kappa_g$ = 100 kPa": "media-hgo-kg0.1", "HGO, $\\kappa_g$ = 
 BEFORE_AFTER = {"no eigenstrain": "media-hgo-kg0.001", "$\\omega_2 = -1.9 + 1.54 R$": "fig7-omega2-linear"}
 
 
-def residual_stress(run, plt):
+def residual_stress(run, fig=None):
     """The opening angle through the hypertension runs, the residual hoop stress of the unloaded ring
     before (t = 10) and after growth (t = 20), and the grown wall's ring and opened sector to scale."""
     from .plotting import plot_opened_sector, plot_opening_angle
     from .residual import residual_stress as unload_and_cut
 
-    fig, axes = plt.subplots(1, 3, figsize=(16, 4.6), constrained_layout=True)
+    fig = new_figure(fig, (16, 4.6))
+    axes = fig.subplots(1, 3)
     plot_opening_angle({label: run(name) for label, name in OPENING.items()}, ax=axes[0])
     axes[0].set_title("opening angle through hypertension (isotropic growth)")
-    for (label, name), c in zip(BEFORE_AFTER.items(), plt.cm.tab10.colors):
+    for (label, name), c in zip(BEFORE_AFTER.items(), COLORS):
         h = run(name)
         for t, style, when in ((10, "--", "before growth"), (20, "-", "grown")):
             ring = unload_and_cut(h.state(_index(h, t))).ring
