@@ -6,6 +6,12 @@ schema of its own::
 
     biogrowth.register_law("elastic", "mooney-rivlin", MooneyRivlin)
 
+An installed package registers its laws without any code being run by the user, through the
+entry-point group ``biogrowth.laws`` (:data:`ENTRY_POINTS`) in its ``pyproject.toml``::
+
+    [project.entry-points."biogrowth.laws"]
+    mooney-rivlin = "my_laws:MooneyRivlin"
+
 Physical rules (``mu > 0``, angles within [-90, 90], ...) are checked by the constructors, so a
 law built in Python and one read from a file obey the same rules.
 """
@@ -44,8 +50,45 @@ def register_law(kind: str, name: str, cls: type) -> type:
 
 
 def laws(kind: str) -> dict[str, type]:
-    """Registered laws of one kind, by name."""
+    """Registered laws of one kind, by name (installed packages' laws too, :func:`load_entry_points`)."""
+    load_entry_points()
     return dict(_LAWS[kind])
+
+
+#: the entry-point group through which an installed package adds laws, one entry per law:
+#: ``law-name = "package.module:LawClass"`` (its base class says its kind); see docs/howto-new-law.md
+ENTRY_POINTS = "biogrowth.laws"
+#: law name -> why an installed package's law could not be registered (said when a scene uses it)
+_BROKEN: dict[str, str] = {}
+_LOADED = []
+
+
+def load_entry_points():
+    """Register, once, the laws that installed packages declare in :data:`ENTRY_POINTS`, so that a
+    user's law works in scene files and on the command line without a launcher script. A law
+    registered in code under the same name wins; a declaration that fails to load is reported
+    only by a scene that names it."""
+    if _LOADED:
+        return
+    _LOADED.append(True)
+    from importlib.metadata import entry_points
+
+    for ep in entry_points(group=ENTRY_POINTS):
+        where = f"{ep.value!r} (entry point {ep.name!r} of package {getattr(ep.dist, 'name', '?')!r})"
+        try:
+            cls = ep.load()
+        except Exception as err:                    # a broken plugin must not break other scenes
+            _BROKEN[ep.name] = f"{where} cannot be imported: {type(err).__name__}: {one_line(err)}"
+            continue
+        kind = next((k for k, base in BASES.items() if isinstance(cls, type) and issubclass(cls, base)), None)
+        if kind is None:
+            _BROKEN[ep.name] = (f"{where} is not a law class (a subclass of ElasticEnergy, GrowthEnergy or "
+                                f"DissipationPotential)")
+        elif ep.name not in _LAWS[kind]:
+            try:
+                register_law(kind, ep.name, cls)
+            except InvalidInputError as err:
+                _BROKEN[ep.name] = f"{where}: {err}"
 
 
 def suggest(word: str, choices) -> str:
@@ -70,20 +113,45 @@ _STRICT = {float: typing.Annotated[float, BeforeValidator(_number)],
            bool: StrictBool, str: StrictStr}
 
 
-def first_error(err) -> tuple[dict, str]:
-    """The pydantic error to report, and a near-name hint.
+def pydantic_errors(err) -> list[tuple[dict, str]]:
+    """Every pydantic error to report, in order, each with a near-name hint.
 
     A misspelt required key gives two errors, "Field required" for the right name and "Extra
-    inputs" for the typo; the typo is the one to name (with the right name as the hint).
+    inputs" for the typo; the typo is the one to name (with the right name as the hint), once.
     """
     errors = err.errors()
-    first = errors[0]
-    if first["type"] == "missing":
-        parent, name = tuple(first["loc"][:-1]), str(first["loc"][-1])
-        for e in errors:
-            if e["type"] == "extra_forbidden" and tuple(e["loc"][:-1]) == parent and suggest(e["loc"][-1], [name]):
-                return e, f"; did you mean {name!r}? ({name!r} is required)"
-    return first, ""
+    partner = {}
+    for i, e in enumerate(errors):
+        if e["type"] == "missing":
+            parent, name = tuple(e["loc"][:-1]), str(e["loc"][-1])
+            typo = next((j for j, x in enumerate(errors) if x["type"] == "extra_forbidden" and j not in partner.values()
+                         and tuple(x["loc"][:-1]) == parent and suggest(x["loc"][-1], [name])), None)
+            if typo is not None:
+                partner[i] = typo
+    out = []
+    for i, e in enumerate(errors):
+        if i in partner:
+            name = str(e["loc"][-1])
+            out.append((errors[partner[i]], f"; did you mean {name!r}? ({name!r} is required)"))
+        elif i not in partner.values():
+            out.append((e, ""))
+    return out
+
+
+def problems(messages: list[str], prefix: str = "", key=None) -> InvalidInputError:
+    """One :class:`InvalidInputError` for every problem found (``err.problems`` lists them): the
+    message is the problem itself, or ``N problems: (1) ...; (2) ...`` -- all at once, so that a
+    file is fixed in one go, not one error a run."""
+    text = messages[0] if len(messages) == 1 else f"{len(messages)} problems: " + "; ".join(
+        f"({k}) {m}" for k, m in enumerate(messages, 1))
+    err = InvalidInputError(prefix + text, key=key if len(messages) == 1 else None)
+    err.problems = list(messages)
+    return err
+
+
+def problems_of(err: InvalidInputError) -> list[str]:
+    """The problems an error reports (one, or those :func:`problems` collected)."""
+    return list(getattr(err, "problems", None) or [str(err)])
 
 
 def parameter_model(kind: str, name: str):
@@ -112,7 +180,10 @@ def build_law(kind: str, spec: dict, where: str):
     if not isinstance(spec, dict):
         raise InvalidInputError(f"{where} must be a mapping with a 'law' key; got {short_repr(spec)}")
     name = spec.get("law")
+    load_entry_points()
     known = sorted(_LAWS[kind])
+    if isinstance(name, str) and name not in _LAWS[kind] and name in _BROKEN:
+        raise InvalidInputError(f"{where}.law: {name!r} is declared by an installed package, but {_BROKEN[name]}")
     if not isinstance(name, str) or name not in _LAWS[kind]:
         what = "missing" if name is None else f"unknown {kind} law {short_repr(name)}"
         raise InvalidInputError(f"{where}.law: {what}{suggest(name, known) if isinstance(name, str) else ''} "
@@ -121,16 +192,18 @@ def build_law(kind: str, spec: dict, where: str):
     try:
         params = model.model_validate(spec)
     except ValidationError as err:
-        first, hint = first_error(err)
-        key = key_path(first["loc"])
-        if not hint and first["type"] == "extra_forbidden":
-            hint = suggest(first["loc"][-1], model.model_fields)
-        cause = (first.get("ctx") or {}).get("error")
-        if isinstance(cause, InvalidInputError):      # "value must be ..." from a strict number
-            text = str(cause).replace("value ", "", 1)
-            raise InvalidInputError(f"{where}.{key} {text}", key=key) from None
-        got = "" if first["type"] in ("missing", "extra_forbidden") else f"; got {short_repr(first.get('input'))}"
-        raise InvalidInputError(f"{where}.{key}: {one_line(first['msg'])}{got}{hint}", key=key) from None
+        found = []
+        for e, hint in pydantic_errors(err):
+            key = key_path(e["loc"])
+            if not hint and e["type"] == "extra_forbidden":
+                hint = suggest(e["loc"][-1], model.model_fields)
+            cause = (e.get("ctx") or {}).get("error")
+            if isinstance(cause, InvalidInputError):      # "value must be ..." from a strict number
+                found.append((f"{where}.{key} {str(cause).replace('value ', '', 1)}", key))
+                continue
+            got = "" if e["type"] in ("missing", "extra_forbidden") else f"; got {short_repr(e.get('input'))}"
+            found.append((f"{where}.{key}: {one_line(e['msg'])}{got}{hint}", key))
+        raise problems([m for m, _ in found], key=found[0][1]) from None
     kwargs = {k: v for k, v in params.model_dump().items() if k != "law"}
     try:
         return _LAWS[kind][name](**kwargs)

@@ -26,7 +26,7 @@ from .artery import MAX_LAYERS, Artery, Layer, check_name
 from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
                      one_line, short_repr)
 from .export import summary_units
-from .registry import build_law, first_error, law_to_scene, suggest
+from .registry import build_law, law_to_scene, problems, problems_of, pydantic_errors, suggest
 from .residual import opening_angle
 from .protocol import Protocol
 from .simulation import METHODS, Simulation
@@ -139,8 +139,14 @@ class LayerModel(_Strict):
     def build(self, where: str):
         def field(v):
             return v.model_dump() if isinstance(v, LinearFieldModel) else v
-        laws = {kind: build_law(kind, getattr(self, kind), f"{where}.{kind}")
-                for kind in ("elastic", "growth_energy", "dissipation")}
+        laws, errors = {}, []
+        for kind in ("elastic", "growth_energy", "dissipation"):      # every law's problems at once
+            try:
+                laws[kind] = build_law(kind, getattr(self, kind), f"{where}.{kind}")
+            except InvalidInputError as err:
+                errors.append(err)
+        if errors:
+            raise problems([m for err in errors for m in problems_of(err)], key=errors[0].key)
         omega2 = field(self.eigenstrain.omega2) if "omega2" in self.eigenstrain.model_fields_set else None
         try:
             return Layer(self.inner_radius, self.outer_radius, laws["elastic"], laws["growth_energy"],
@@ -265,14 +271,22 @@ class Scene:
     def __init__(self, model: SceneModel):
         self.model = model
         self.name = model.name
+        layers, errors = [], []
+        for k, layer in enumerate(model.layers):                   # every layer's problems at once
+            try:
+                layers.append(layer.build(f"layers.{k}"))
+            except InvalidInputError as err:
+                errors.append(err)
         try:
-            self.artery = Artery([layer.build(f"layers.{k}") for k, layer in enumerate(model.layers)])
             axial = {k: v for k, v in model.loading.axial.model_dump().items() if v is not None}
             self.protocol = Protocol(model.loading.pressure, axial)
+            if not errors:
+                self.artery = Artery(layers)
         except InvalidInputError as err:
-            text = str(err)
-            raise InvalidInputError(text if text.startswith("invalid scene: ") else f"invalid scene: {text}",
-                                    key=err.key) from None
+            errors.append(err)
+        if errors:
+            found = [m.removeprefix("invalid scene: ") for err in errors for m in problems_of(err)]
+            raise problems(found, "invalid scene: ", key=errors[0].key) from None
         self.run = model.run
         self.growth = model.growth
 
@@ -330,7 +344,7 @@ def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset
     try:
         run = RunModel(**run).model_dump()
     except ValidationError as err:
-        raise InvalidInputError(_message(err, ("run",))) from None
+        raise _invalid(err, ("run",)) from None
     return {"name": name, "layers": layers, "loading": protocol.to_scene(),
             "growth": {"homeostatic_time": homeostatic_time, "onset_time": onset_time}, "run": run}
 
@@ -582,22 +596,37 @@ def _read(source) -> dict:
     return data
 
 
-def _message(err: ValidationError, prefix=()) -> str:
-    """One line naming the key path, the value and the rule of the first pydantic error."""
-    first, hint = first_error(err)
-    loc = tuple(prefix) + tuple(p for p in first["loc"] if p not in _TAGS and not (
+def _problem(e: dict, hint: str, prefix=()) -> str:
+    """One pydantic error as key path, rule and value."""
+    loc = tuple(prefix) + tuple(p for p in e["loc"] if p not in _TAGS and not (
         isinstance(p, str) and ("[" in p or p.startswith("function-"))))
     key = key_path(loc) or "(scene)"
-    cause = (first.get("ctx") or {}).get("error")
-    if first["type"] == "value_error" and cause is not None:
+    cause = (e.get("ctx") or {}).get("error")
+    if e["type"] == "value_error" and cause is not None:
         text = one_line(cause)
         if loc and isinstance(loc[-1], str) and text.startswith(loc[-1] + " "):    # "pressure times must ..."
-            return f"invalid scene: {key_path(loc[:-1])}.{text}" if loc[:-1] else f"invalid scene: {text}"
-        return f"invalid scene: {key}: {text}"
-    if not hint and first["type"] == "extra_forbidden" and loc:
+            return f"{key_path(loc[:-1])}.{text}" if loc[:-1] else text
+        return f"{key}: {text}"
+    if not hint and e["type"] == "extra_forbidden" and loc:
         hint = suggest(loc[-1], _KEYS)
-    got = "" if first["type"] in ("missing", "extra_forbidden") else f"; got {short_repr(first.get('input'))}"
-    return f"invalid scene: {key}: {one_line(first['msg'])}{got}{hint}"
+    got = "" if e["type"] in ("missing", "extra_forbidden") else f"; got {short_repr(e.get('input'))}"
+    return f"{key}: {one_line(e['msg'])}{got}{hint}"
+
+
+def _invalid(err: ValidationError, prefix=(), data=None) -> InvalidInputError:
+    """Every problem pydantic found, each naming the key path, the value and the rule, and those of
+    the laws in ``data`` (the scene mapping: its laws are checked by their own models)."""
+    found = [_problem(e, hint, prefix) for e, hint in pydantic_errors(err)]
+    layers = data.get("layers") if isinstance(data, dict) else None
+    for k, layer in enumerate(layers if isinstance(layers, list) else []):
+        for kind in ("elastic", "growth_energy", "dissipation"):
+            spec = layer.get(kind) if isinstance(layer, dict) else None
+            if isinstance(spec, dict):
+                try:
+                    build_law(kind, spec, f"layers.{k}.{kind}")
+                except InvalidInputError as law_err:
+                    found += problems_of(law_err)
+    return problems(list(dict.fromkeys(found)), "invalid scene: ")
 
 
 def load_scene(source) -> Scene:
@@ -611,7 +640,7 @@ def load_scene(source) -> Scene:
     try:
         model = SceneModel.model_validate(data)
     except ValidationError as err:
-        raise InvalidInputError(_message(err)) from None
+        raise _invalid(err, data=data) from None
     return Scene(model)
 
 
