@@ -42,6 +42,8 @@ INLINE = [
     "import matplotlib.pyplot as plt\nplt.plot([0, 1], [1, 0]);",
     "history",
     "import matplotlib\nprint(matplotlib.get_backend())",
+    "import tqdm.notebook\nfrom biogrowth.progress import progress_bar\nbar = progress_bar(3, 'sweep')\n"
+    "print(isinstance(bar, tqdm.notebook.tqdm), bar.disable)",
 ]
 
 
@@ -88,6 +90,7 @@ def test_plots_show_inline_after_history_plot_and_after_plain_pyplot(executed):
     assert "image/png" in _kinds(cells[2]), "a plain plt.plot after History.plot() showed no figure"
     assert "text/html" in _kinds(cells[3]) and "last state" in cells[3].outputs[0]["data"]["text/html"]
     assert "inline" in cells[4].outputs[0]["text"]                          # the backend is the notebook's
+    assert cells[5].outputs[-1]["text"].split() == ["True", "False"]        # a widget bar, shown
 
 
 def test_there_are_teaching_notebooks():
