@@ -142,6 +142,22 @@ def test_uniform_isotropic_growth_returns_zero():
         np.testing.assert_allclose(s.r[0], 1.2 * model.grid.R, rtol=1e-12)
 
 
+@pytest.mark.parametrize("a, b, c", [(1.2, 1.0, 1.1), (1.0, 1.3, 0.9), (1.1, 2.0, 1.0)])
+def test_the_uniform_anisotropic_identity(a, b, c):
+    """MODEL.md §11: uniform growth (g_r, g_t, g_z) = (a, b, c) cuts open into the stress-free sector
+    of the ungrown tube with radii a R given the opening angle 360 (1 - b/a) (negative for b > a)."""
+    model = Model(Artery([media(), adventitia()]), 16)
+    gd = np.empty((1, 3, model.grid.size))
+    gd[:, 0], gd[:, 1], gd[:, 2] = a, b, c
+    cut = CutState(model)
+    for guess in (None, cut.guess(gd) * np.array([0.9, 1.3, 1.1])):
+        s = cut.solve(gd, model.growth_laws(0.0), guess).take(0)
+        assert s.opening_angle == pytest.approx(360.0 * (1.0 - b / a), abs=1e-11)
+        np.testing.assert_allclose(s.r, a * model.grid.R, rtol=1e-12)
+        assert s.lam == pytest.approx(c, rel=1e-12)
+        assert max(np.abs(getattr(s, k)).max() for k in ("sigma_rr", "sigma_tt", "sigma_zz")) <= 1e-12
+
+
 @pytest.mark.parametrize("alpha", [10.0, 90.0, 160.0])
 def test_residual_hoop_stress_is_compressive_inside_and_tensile_outside(alpha):
     for artery in (Artery([media(opening_angle=alpha)]),
