@@ -181,13 +181,14 @@ def _residual(source):
     return source if isinstance(source, ResidualStress) else residual_stress(source)
 
 
-def plot_residual_stress(source, ax=None, label=None):
+def plot_residual_stress(source, ax=None, name=None):
     """The residual stresses of the unloaded, closed ring through the wall: hoop, radial and axial
     Cauchy stress (kPa) against the referential radius (mm). ``source`` is a :class:`State`, an ungrown
-    :class:`Artery` (its opening angles) or a :class:`ResidualStress`; returns the Figure."""
+    :class:`Artery` (its opening angles) or a :class:`ResidualStress`; ``name`` prefixes the legend;
+    returns the Figure."""
     fig, ax = new_axes(ax, figsize=(6, 4))
     ring = _residual(source).ring
-    prefix = f"{label}: " if label else ""
+    prefix = f"{name}: " if name else ""
     for name, style, symbol in (("sigma_tt", "-", r"\theta\theta"), ("sigma_rr", "--", "rr"), ("sigma_zz", ":", "zz")):
         ax.plot(ring.R, getattr(ring, name), style, label=f"{prefix}$\\sigma_{{{symbol}}}$")
     ax.axhline(0.0, color="0.7", lw=0.8)
@@ -245,11 +246,11 @@ def plot_opening_angle(histories, ax=None):
     """The opening angle of the cut state (degrees, MODEL.md §12) against time, for a :class:`History`
     or ``{label: History}``; returns the Figure."""
     fig, ax = new_axes(ax, figsize=(6, 4))
-    items = histories.items() if isinstance(histories, dict) else [("", histories)]
-    for label, h in items:
-        ax.plot(h.t, h["opening_angle"], label=label or None)
+    items = list(histories.items()) if isinstance(histories, dict) else [("", histories)]
+    for text, h in items:
+        ax.plot(h.t, h["opening_angle"], label=text or None)
+    mark_phases(ax, items[0][1])
     ax.axhline(0.0, color="0.7", lw=0.8)
     ax.set(xlabel="time $t$ (-)", ylabel="opening angle $\\alpha$ (degrees)", title="opening angle of the cut wall")
-    if any(label for label, _ in items):
-        ax.legend(fontsize=8)
+    _legend(ax)
     return fig
