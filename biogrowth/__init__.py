@@ -25,6 +25,7 @@ _EXPORTS = {
     ".residual": ["ResidualStress", "Sector", "opening_angle", "residual_stress"],
     ".scene": ["Scene", "load_scene", "run_scene"],
     ".simulation": ["METHODS", "Simulation"],
+    ".linear_stability": ["Stability", "stability"],
     ".studies": ["CalibrationResult", "SweepResult", "calibrate", "latin_hypercube", "sweep"],
 }
 _MODULE_OF = {name: module for module, names in _EXPORTS.items() for name in names}

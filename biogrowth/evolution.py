@@ -287,7 +287,8 @@ class GrowthSystem:
         density = np.stack([phi1 * gdot, -self.per_state(self.M_h, len(g)) * gdot, 3.0 * gdot / g * W, W])
         rates = TWO_PI * np.einsum("bn,kbn->bk", omega, density)
         r.book = np.empty((len(g), N_BOOK))
-        r.book[:, 0] = np.pi * fl.lam * loads.p_i * r.sdot + fl.N * r.lamdot     # external work
+        # external work: 2 pi r_i lam p_i dr_i/dt + N dlam/dt with the applied p_i (MODEL.md §7, §13)
+        r.book[:, 0] = np.pi * fl.lam * loads.applied(fl.s)[0] * r.sdot + fl.N * r.lamdot
         r.book[:, 1:] = rates[:, :3]
         r.energy = rates[:, 3]
         return r

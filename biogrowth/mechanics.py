@@ -43,11 +43,30 @@ TWO_PI = 2.0 * np.pi
 
 
 class Loads:
-    """The loads at a batch of times, as arrays (all under one axial mode)."""
+    """The loads at a batch of times, as arrays (all under one axial mode).
 
-    def __init__(self, mode, p_i, dp_i, value, rate):
+    ``p_i`` is the protocol's pressure ``p(t)``; with pressure feedback (``exponent`` ``n`` not 0)
+    the pressure applied to the lumen is ``p(t) (s / s_ref)^(n/2) = p(t) (r_i / r_i(t_f))^n``
+    (MODEL.md §13): :meth:`applied`.
+    """
+
+    def __init__(self, mode, p_i, dp_i, value, rate, exponent=0.0, s_ref=1.0):
         self.mode = mode
         self.p_i, self.dp_i, self.value, self.rate = (np.asarray(a, dtype=float) for a in (p_i, dp_i, value, rate))
+        self.feedback = bool(np.any(exponent))
+        # per load with feedback; without, the scalars (nothing reads them)
+        self.exponent, self.s_ref = ((np.broadcast_to(np.asarray(a, dtype=float), self.p_i.shape) for a in
+                                      (exponent, s_ref)) if self.feedback else (0.0, 1.0))
+
+    def applied(self, s):
+        """The applied pressure at ``s = r_i^2`` and its derivatives in ``s`` and in ``t`` (MODEL.md §13):
+        ``p_i = p(t) (s / s_ref)^(n/2)``, ``d p_i/ds = (n / 2s) p_i``, ``d p_i/dt = p'(t) (s / s_ref)^(n/2)``.
+        Without feedback: ``p(t)``, 0 and ``p'(t)`` exactly."""
+        if not self.feedback:
+            return self.p_i, 0.0, self.dp_i
+        f = (s / self.s_ref) ** (0.5 * self.exponent)
+        p = self.p_i * f
+        return p, 0.5 * self.exponent * p / s, self.dp_i * f
 
     @classmethod
     def of(cls, loads) -> Loads:
@@ -56,7 +75,7 @@ class Loads:
         mode = loads[0].mode
         if any(ld.mode != mode for ld in loads):
             raise ValueError("a batch of loads must share one axial mode")
-        return cls(mode, *([getattr(ld, k) for ld in loads] for k in ("p_i", "dp_i", "value", "rate")))
+        return cls(mode, *([getattr(ld, k) for ld in loads] for k in _LOAD_KEYS))
 
     @classmethod
     def linear(cls, base, dt) -> Loads:
@@ -66,13 +85,18 @@ class Loads:
         dt = np.tile(np.asarray(dt, dtype=float), len(base))
         k = len(dt) // len(base)
         p, dp, v, rate = (np.repeat(a, k) for a in (base.p_i, base.dp_i, base.value, base.rate))
-        return cls(base.mode, p + dp * dt, dp, v + rate * dt, rate)
+        n, s_ref = (np.repeat(a, k) for a in (base.exponent, base.s_ref)) if base.feedback else (0.0, 1.0)
+        return cls(base.mode, p + dp * dt, dp, v + rate * dt, rate, n, s_ref)
 
     def __len__(self):
         return len(self.p_i)
 
     def __getitem__(self, k) -> Load:
-        return Load(float(self.p_i[k]), float(self.dp_i[k]), self.mode, float(self.value[k]), float(self.rate[k]))
+        fb = (float(self.exponent[k]), float(self.s_ref[k])) if self.feedback else ()
+        return Load(float(self.p_i[k]), float(self.dp_i[k]), self.mode, float(self.value[k]), float(self.rate[k]), *fb)
+
+
+_LOAD_KEYS = ("p_i", "dp_i", "value", "rate", "exponent", "s_ref")
 
 
 def _to_states(x, B):
@@ -419,16 +443,18 @@ class Model:
         h, h_y = np.empty((B, ny)), np.empty((B, ny, ny))
         h_g = None if fl.P_g is None else np.empty((B, ny, fl.P_g.shape[-1]))
         h_t, scale = np.empty((B, ny)), np.empty((B, ny))
-        h[:, 0] = fl.P - loads.p_i                 # radial: the computed pressure balances p_i(t)
+        p, p_s, p_t = loads.applied(fl.s)         # the applied pressure (MODEL.md §13: it may follow r_i)
+        h[:, 0] = fl.P - p                         # radial: the computed pressure balances p_i
         if h_g is not None:
             h_g[:, 0] = fl.P_g
-        scale[:, 0] = np.abs(loads.p_i) + fl.P_scale
-        if ny == 1:                                # h = P(s, lam(t), g) - p_i(t)
-            h_y[:, 0, 0] = fl.P_y[:, 0]
-            h_t[:, 0] = fl.P_y[:, 1] * loads.rate - loads.dp_i
+        scale[:, 0] = np.abs(p) + fl.P_scale
+        if ny == 1:                                # h = P(s, lam(t), g) - p_i(t, s)
+            h_y[:, 0, 0] = fl.P_y[:, 0] - p_s
+            h_t[:, 0] = fl.P_y[:, 1] * loads.rate - p_t
             return h, h_y, h_g, h_t, scale
         h_y[:, 0] = fl.P_y
-        h_t[:, 0] = -loads.dp_i
+        h_y[:, 0, 0] -= p_s
+        h_t[:, 0] = -p_t
         if h_g is not None:
             h_g[:, 1] = fl.N_g
         h_y[:, 1] = fl.N_y
@@ -436,10 +462,10 @@ class Model:
             h[:, 1] = fl.N - loads.value
             h_t[:, 1] = -loads.rate
         else:                                      # closed ends: N = F + pi r_i^2 p_i
-            h[:, 1] = fl.N - np.pi * fl.s * loads.p_i - loads.value
-            h_y[:, 1, 0] -= np.pi * loads.p_i
-            h_t[:, 1] = -np.pi * fl.s * loads.dp_i - loads.rate
-        scale[:, 1] = np.abs(loads.value) + np.abs(fl.N) + np.pi * fl.s * np.abs(loads.p_i) + 1e-300
+            h[:, 1] = fl.N - np.pi * fl.s * p - loads.value
+            h_y[:, 1, 0] -= np.pi * (p + fl.s * p_s)
+            h_t[:, 1] = -np.pi * fl.s * p_t - loads.rate
+        scale[:, 1] = np.abs(loads.value) + np.abs(fl.N) + np.pi * fl.s * np.abs(p) + 1e-300
         return h, h_y, h_g, h_t, scale
 
     def solve_many(self, g, loads: Loads, growth, guess, tol=None, time=None, fallback=True) -> Fields:
@@ -467,7 +493,8 @@ class Model:
                     break
                 h, J, _, _, scale = self.constraint(fl, loads)
                 failed |= ~done & ~(np.isfinite(h).all(axis=1) & np.isfinite(J).all(axis=(1, 2)))
-                dx, dl = self._newton_step(h, J, fl.s, fl.P, loads.p_i)
+                p, p_s, _ = loads.applied(fl.s)
+                dx, dl = self._newton_step(h, J, fl.s, fl.P, p, p_s)
                 done |= ~failed & self.converged(h, scale, dx, dl, lam, tol)
                 if (done | failed).all():
                     break
@@ -496,6 +523,19 @@ class Model:
             s[k], lam[k] = one.s, one.lam
         return self.fields(g, s, lam, growth, "equilibrium")
 
+    @staticmethod
+    def stiffness(h_y):
+        """The radial stiffness ``d h_0/ds`` of equilibria along their axial condition (the Schur complement
+        of the constraint Jacobian ``h_y``, ``h_0 = P - p_i``) and the axial one ``d h_1/d lam`` (inf under
+        stretch control). The potential energy has the gradient ``(pi lam h_0, h_1)`` in ``(s, lam)``
+        (the external power of MODEL.md §7), so an equilibrium is elastically stable where both are
+        positive: past a limit point of the pressure-radius curve (MODEL.md §5, under the feedback of
+        §13 too) the radial one is negative and the lumen would snap."""
+        if h_y.shape[-1] == 1:
+            return h_y[..., 0, 0], np.full(h_y.shape[:-2], np.inf)
+        a, b, c, d = h_y[..., 0, 0], h_y[..., 0, 1], h_y[..., 1, 0], h_y[..., 1, 1]
+        return a - b * c / d, d
+
     def residual(self, fl: Fields, load: Load):
         """:meth:`constraint` of one state: the residual ``h``, its Jacobian in the unknowns, the scales."""
         h, J, _, _, scale = self.constraint(_batch(fl), Loads.of([load]))
@@ -510,16 +550,17 @@ class Model:
     ROUNDING = 1e-14
 
     @staticmethod
-    def _newton_step(h, J, s, P=None, p_i=None):
+    def _newton_step(h, J, s, P=None, p_i=None, p_s=0.0):
         """Newton's correction ``(d ln s, d lam)`` for the constraint ``h`` with Jacobian ``J`` in
         ``(s[, lam])``; batched over leading axes (``d lam = 0`` under stretch control).
 
-        Given the computed and the applied pressure ``P``, ``p_i``, the radial row is Newton on
-        ``ln(P / p_i)`` where the iterate overshoots (``P > p_i > 0``; the same root, only the step
-        changes): on a stiffening pressure-radius curve the tangent there is steeper than the chord
-        to the root, so the plain step falls short, while ``ln P`` of nearly exponential fibres is
-        nearly linear in ``ln s`` (the pre-onset solves of the built-in scenes: 182 -> 167
-        evaluations; from below, where the plain step is the better one, it is kept).
+        Given the computed and the applied pressure ``P``, ``p_i`` (and ``p_s = d p_i/ds`` under
+        pressure feedback), the radial row is Newton on ``ln(P / p_i)`` where the iterate overshoots
+        (``P > p_i > 0``; the same root, only the step changes): on a stiffening pressure-radius
+        curve the tangent there is steeper than the chord to the root, so the plain step falls
+        short, while ``ln P`` of nearly exponential fibres is nearly linear in ``ln s`` (the
+        pre-onset solves of the built-in scenes: 182 -> 167 evaluations; from below, where the
+        plain step is the better one, it is kept).
         """
         if P is not None:
             over = (P > p_i) & (p_i > 0)
@@ -527,7 +568,11 @@ class Model:
                 safe_P, safe_p = np.where(over, P, 1.0), np.where(over, p_i, 1.0)
                 h, J = h.copy(), J.copy()
                 h[..., 0] = np.where(over, np.log(safe_P / safe_p), h[..., 0])
+                # d ln(P / p_i) = (dP - dp_i) / P + dp_i (1/P - 1/p_i): the row of h over P, and the
+                # feedback's share corrected (p_s = 0 without feedback)
                 J[..., 0, :] = np.where(over[..., None], J[..., 0, :] / safe_P[..., None], J[..., 0, :])
+                if np.any(p_s):
+                    J[..., 0, 0] += np.where(over, p_s * (1.0 / safe_P - 1.0 / safe_p), 0.0)
         if h.shape[-1] == 1:                       # unknown ln s: dh/dln s = s dh/ds
             return -h[..., 0] / (J[..., 0, 0] * s), np.zeros_like(h[..., 0])
         a, b, c, d = J[..., 0, 0] * s, J[..., 0, 1], J[..., 1, 0] * s, J[..., 1, 1]
@@ -594,7 +639,8 @@ class Model:
             h, J, scale = self.residual(fl, load)
             if not (math.isfinite(h.sum()) and math.isfinite(J.sum())):
                 return None
-            dx, dl = (float(v) for v in self._newton_step(h, J, fl.s, np.asarray(fl.P), np.asarray(load.p_i)))
+            p, p_s, _ = (float(np.ravel(a)[0]) for a in Loads.of([load]).applied(fl.s))
+            dx, dl = (float(v) for v in self._newton_step(h, J, fl.s, np.asarray(fl.P), p, p_s))
             if self.converged(h, scale, dx, dl, lam, tol):
                 return fl
             if not (math.isfinite(dx) and math.isfinite(dl)):
@@ -622,9 +668,13 @@ class Model:
         raise FloatingPointError("axial equilibrium not found")
 
     def _bracket(self, g, load, growth, s0, lam0, time):
+        """The search along the pressure-radius curve behind :meth:`solve`. Under pressure feedback
+        it follows ``P(s) (s_ref / s)^(n/2)``, the pressure ``p(t)`` that would balance the wall at
+        ``s`` (MODEL.md §13): its maximum is the limit point under feedback."""
         from scipy.optimize import brentq
 
         lam = [lam0]
+        n = load.exponent
 
         def pressure(x):
             try:
@@ -634,7 +684,7 @@ class Model:
             if not np.isfinite(fl.P):
                 return np.nan, None
             lam[0] = fl.lam
-            return fl.P, fl
+            return (fl.P * (load.s_ref / fl.s) ** (0.5 * n) if n else fl.P), fl
 
         target = load.p_i
         x_lo_limit = np.log((1e-3 * self.artery.inner_radius) ** 2)
@@ -650,39 +700,57 @@ class Model:
                 f"no equilibrium{where}: the wall stresses are not finite near the current radius "
                 f"(they overflow); check the moduli (k2 especially), the eigenstrains and the axial stretch",
                 requested=target, largest=None, time=time)
-        direction = 1.0 if P0 < target else -1.0
-        dx, best, xa, Pa = 0.02, P0, x, P0
-        overflow = False
-        while True:
-            xb = xa + direction * dx
-            Pb, _ = pressure(xb)
-            if not np.isfinite(Pb):
-                dx *= 0.3                       # overshoot into overflow: come back closer
-                if dx < 1e-8:
-                    overflow = True
-                    break
-                continue
-            best = max(best, Pb)
-            if (Pb - target) * (Pa - target) <= 0:
-                lo, hi = sorted((xa, xb))
-                try:
-                    x_star = brentq(lambda y: pressure(y)[0] - target, lo, hi, xtol=1e-15, rtol=1e-15)
-                except ValueError:               # NaN between two finite ends: the stresses overflow there
-                    where = f" at t = {time:g}" if time is not None else ""
-                    raise NoEquilibriumError(
-                        f"no equilibrium{where} for the internal pressure {target:.6g} kPa: the wall stresses "
-                        f"overflow before it is reached; lower the pressure or check the moduli (k2 especially)",
-                        requested=target, largest=None, time=time) from None
-                lam0 = lam[0]
-                fl = self._newton(g, load, growth, np.exp(x_star), lam0)
-                return fl if fl is not None else pressure(x_star)[1]
-            if direction > 0 and Pb <= Pa:       # past the maximum of the pressure-radius curve
-                break
-            xa, Pa = xb, Pb
-            dx *= 1.5
-            if not (x_lo_limit < xa < x_hi_limit):
-                break
+
+        def walk(x0, P_start, direction, climb, roots=True):
+            """Walk from ``x0`` in ``direction`` with growing steps. Returns the fields at a root of the
+            target if the walk brackets one (and ``roots``), else ``(why, x, P)`` where it stopped: with
+            ``climb`` at a maximum (``"maximum"``: the pressure stopped rising along the walk), at
+            non-finite stresses (``"overflow"``) or at the radius limits (``"limits"``)."""
+            nonlocal best
+            dx, xa, Pa = 0.02, x0, P_start
+            while True:
+                xb = xa + direction * dx
+                Pb, _ = pressure(xb)
+                if not np.isfinite(Pb):
+                    dx *= 0.3                       # overshoot into overflow: come back closer
+                    if dx < 1e-8:
+                        return "overflow", xa, Pa
+                    continue
+                best = max(best, Pb)
+                if roots and (Pb - target) * (Pa - target) <= 0:
+                    lo, hi = sorted((xa, xb))
+                    try:
+                        x_star = brentq(lambda y: pressure(y)[0] - target, lo, hi, xtol=1e-15, rtol=1e-15)
+                    except ValueError:               # NaN between two finite ends: the stresses overflow there
+                        where = f" at t = {time:g}" if time is not None else ""
+                        raise NoEquilibriumError(
+                            f"no equilibrium{where} for the internal pressure {target:.6g} kPa: the wall stresses "
+                            f"overflow before it is reached; lower the pressure or check the moduli (k2 "
+                            f"especially)", requested=target, largest=None, time=time) from None
+                    fl = self._newton(g, load, growth, np.exp(x_star), lam[0])
+                    return fl if fl is not None else pressure(x_star)[1]
+                if climb and Pb <= Pa:              # past the maximum of the pressure-radius curve
+                    return "maximum", xa, Pa
+                xa, Pa = xb, Pb
+                dx *= 1.5
+                if not (x_lo_limit < xa < x_hi_limit):
+                    return "limits", xa, Pa
+
+        best, upward = P0, P0 < target
+        stop = walk(x, P0, 1.0, True) if upward else walk(x, P0, -1.0, False)
+        if isinstance(stop, tuple) and stop[0] == "maximum" and stop[1] == x:
+            # falling from the start: the guess lies past the maximum (e.g. a tangent guess next to the limit
+            # point), where every root is elastically unstable; the stable ones are below the maximum
+            top = walk(x, P0, -1.0, True, roots=False)
+            upward = not (top[0] == "maximum" and top[2] >= target)
+            stop = top if upward else walk(top[1], top[2], -1.0, False)
+        if not isinstance(stop, tuple):
+            return stop
+        why, xa, Pa = stop
+        overflow, direction = why == "overflow", 1.0 if upward else -1.0
         where = f" at t = {time:g}" if time is not None else ""
+        feedback = (f" with the pressure following the lumen, p(t) (r_i / r_i(t_f))^{n:g}: pressures are "
+                    f"p(t), the factor taken out" if n else "")
         if overflow:                              # the search ran into non-finite stresses, not a maximum
             raise NoEquilibriumError(
                 f"no equilibrium{where} for the internal pressure {target:.6g} kPa: the wall stresses are "
@@ -693,7 +761,7 @@ class Model:
             raise NoEquilibriumError(
                 f"no equilibrium{where}: the internal pressure {target:.6g} kPa exceeds the largest "
                 f"reachable pressure {best:.6g} kPa (limit point of the pressure-radius curve under "
-                f"{load.mode} control); lower the pressure or stiffen the wall",
+                f"{load.mode} control{feedback}); lower the pressure or stiffen the wall",
                 requested=target, largest=best, time=time)
         found = f" (lowest pressure found {Pa:.6g} kPa)" if np.isfinite(Pa) else ""
         raise NoEquilibriumError(

@@ -179,9 +179,17 @@ class AxialModel(_Strict):
         return self
 
 
+class FeedbackModel(_Strict):
+    """``p_i = p(t) (r_i / r_i(from))^exponent`` from ``from`` on (MODEL.md §13)."""
+    model_config = ConfigDict(extra="forbid", frozen=True, allow_inf_nan=False, populate_by_name=True)
+    exponent: Num = Field(description="n: 0 is no feedback, > 0 a wider lumen raises the pressure")
+    from_: Num | None = Field(None, alias="from", ge=0, description="t_f (default: growth.homeostatic_time)")
+
+
 class LoadingModel(_Strict):
     pressure: Series
     axial: AxialModel = AxialModel(stretch=1.0)
+    pressure_feedback: FeedbackModel | None = None
 
     @field_validator("pressure")
     @classmethod
@@ -198,6 +206,8 @@ class RunModel(_Strict):
     end_time: Num = Field(gt=0)
     output_times: Annotated[list[Num], Field(max_length=MAX_OUTPUT_TIMES)] = []
     steady_state: StrictBool = False
+    stability: StrictBool = Field(False, description="with steady_state: also its stability, the eigenvalues of "
+                                                     "the growth equations there (MODEL.md §13)")
     rtol: Num = Field(1e-8, ge=1e-14, lt=1)
     nodes_per_layer: Union[Nodes, Annotated[list[Nodes], Field(min_length=1, max_length=MAX_LAYERS)],
                            Literal["auto"]] = Field(
@@ -252,6 +262,13 @@ class SceneModel(_Strict):
             raise ValueError(f"run.steady_state needs the wall force frozen by onset: loading.axial."
                              f"force_control_from = {fc:g} is after growth.onset_time = {g.onset_time:g}; "
                              "move it before onset or set steady_state: false")
+        if r.stability and not r.steady_state:
+            raise ValueError("run.stability needs run.steady_state: true (it is the stability of the steady state)")
+        fb = self.loading.pressure_feedback
+        if r.steady_state and fb is not None and fb.from_ is not None and fb.from_ > g.onset_time:
+            raise ValueError(f"run.steady_state needs the feedback's inner radius frozen by onset: loading."
+                             f"pressure_feedback.from = {fb.from_:g} is after growth.onset_time = "
+                             f"{g.onset_time:g}; move it before onset or set steady_state: false")
         return self
 
 
@@ -279,7 +296,9 @@ class Scene:
                 errors.append(err)
         try:
             axial = {k: v for k, v in model.loading.axial.model_dump().items() if v is not None}
-            self.protocol = Protocol(model.loading.pressure, axial)
+            fb = model.loading.pressure_feedback
+            self.protocol = Protocol(model.loading.pressure, axial,
+                                     None if fb is None else fb.model_dump(by_alias=True, exclude_none=True))
             if not errors:
                 self.artery = Artery(layers)
         except InvalidInputError as err:
@@ -645,8 +664,9 @@ def load_scene(source) -> Scene:
 
 
 #: every key of the scene schema, for near-miss suggestions
-_KEYS = sorted({name for m in (SceneModel, LayerModel, LoadingModel, AxialModel, GrowthModel, RunModel,
-                               EigenstrainModel, LinearFieldModel) for name in m.model_fields})
+_KEYS = sorted({field.alias or name for m in (SceneModel, LayerModel, LoadingModel, AxialModel, GrowthModel,
+                                              RunModel, EigenstrainModel, LinearFieldModel, FeedbackModel)
+                 for name, field in m.model_fields.items()})
 
 
 def _summary_row(state, artery, t=None) -> dict:
@@ -657,8 +677,9 @@ def _summary_row(state, artery, t=None) -> dict:
     return row
 
 
-def summarize(scene: Scene, sim: Simulation, history, steady=None) -> dict:
-    """The ``summary.json`` structure of INTERFACE.md."""
+def summarize(scene: Scene, sim: Simulation, history, steady=None, stability=None) -> dict:
+    """The ``summary.json`` structure of INTERFACE.md; ``stability`` (a :class:`~biogrowth.linear_stability.Stability`)
+    goes into ``steady_state``."""
     slices = sim.model.grid.slices
     outputs = []
     for t in scene.run.output_times:
@@ -677,6 +698,8 @@ def summarize(scene: Scene, sim: Simulation, history, steady=None) -> dict:
                                       "g_inner": float(steady["g"][s.start]),
                                       "g_outer": float(steady["g"][s.stop - 1])}
                          for layer, s in zip(scene.artery, slices)}
+        if stability is not None:
+            row["stability"] = stability.summary()
         out["steady_state"] = row
     if scene.run.opening_angle:                   # the cut states of the outputs in one solve (MODEL.md §12)
         states = [history.state(int(np.flatnonzero(history.t == t)[-1])) for t in scene.run.output_times]
@@ -714,7 +737,7 @@ def execute(scene, progress=None):
                 progress(sim)
         history = sim.run(sc.run.end_time)
         steady = sim.steady_state() if sc.run.steady_state else None
-        summary = summarize(sc, sim, history, steady)
+        summary = summarize(sc, sim, history, steady, _stability(sim) if sc.run.stability else None)
         _check_finite(summary, sim)
     except BiogrowthError as err:
         if sim is not None and not isinstance(err, InvalidInputError):
@@ -733,6 +756,13 @@ def execute(scene, progress=None):
             err.history = sim.history
         raise
     return summary, history, sim, sc
+
+
+def _stability(sim):
+    """The stability of the steady state just solved (MODEL.md §13), one per variant for a batch."""
+    from .linear_stability import stability
+
+    return stability(sim)
 
 
 def _check_finite(summary, sim):

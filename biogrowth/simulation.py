@@ -16,7 +16,8 @@ import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from .artery import Artery
-from .errors import BiogrowthError, InvalidInputError, SolverError, check_integer, check_number
+from .errors import (BiogrowthError, GrowthRunawayError, InvalidInputError, NoEquilibriumError, SolverError,
+                     check_integer, check_number)
 from .collocation import Collocation
 from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem, _inverse
 from .history import History, State
@@ -31,6 +32,12 @@ from .protocol import Protocol
 METHODS = {"collocation": Collocation, "Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23,
            "DOP853": DOP853}
 IMPLICIT = {"collocation", "Radau", "BDF", "LSODA"}
+#: growth ran away when r_i exceeds this multiple of its value at onset (MODEL.md §13: past a fold the wall
+#: has no grown steady state and grows without bound; no growth that settles comes near it) while the wall
+#: stays stiff: its radial stiffness s dh/ds at least RUNAWAY_STIFFNESS of its pressure scale (softer, the
+#: lumen widens because the load nears the elastic limit point, which is reported as such when passed)
+RUNAWAY_FACTOR = 10.0
+RUNAWAY_STIFFNESS = 0.1
 
 
 class Simulation:
@@ -80,9 +87,10 @@ class Simulation:
             if isinstance(nodes_per_layer, str):
                 raise InvalidInputError("nodes_per_layer='auto' chooses a count per scene; give a batch of "
                                         "variants a count", key="nodes_per_layer")
-            shape = {(p.mode, p.force_control_from) for p in protocols}
+            shape = {(p.mode, p.force_control_from, p.feedback_time(t_h)) for p in protocols}
             if len(shape) > 1:
-                raise InvalidInputError(f"the variants of a batch share their axial control; got {sorted(shape)}")
+                raise InvalidInputError(f"the variants of a batch share their axial control and feedback time; got "
+                                        f"{sorted(shape, key=repr)}")
         artery, protocol = arteries[0], protocols[0]
         rtol = check_number(rtol, "rtol", ge=1e-14, lt=1)
         if not isinstance(nodes_per_layer, str):          # 'auto' is checked below
@@ -123,6 +131,11 @@ class Simulation:
         self.guess = (np.full(V, artery.inner_radius ** 2), np.ones(V))
         self.M_h = None
         self.N_frozen = None
+        #: t_f of the pressure feedback (MODEL.md §13; None without), and r_i there per variant once reached
+        self.feedback_time = protocol.feedback_time(t_h)
+        self.r_frozen = None
+        self.r_onset = None                 # r_i at onset per variant, the scale of a runaway
+        self._steady_last = None            # (t, u) of the steady state solved last
         self.steps = 0
         self.wall_time = 0.0
         self._solver = None
@@ -156,9 +169,11 @@ class Simulation:
     def _loads(self, times, t_mid) -> Loads:
         """The loads of every variant at ``times`` (variant-major), with the rates of the piece at ``t_mid``
         (the protocol is linear on it: the loads are carried from those at the first time)."""
-        held = [None] * self.variants if self.N_frozen is None else self.N_frozen
-        base = Loads.of([p.load(times[0], t_mid, None if f is None else float(f))
-                         for p, f in zip(self.protocols, held)])
+        none = [None] * self.variants
+        held = none if self.N_frozen is None else self.N_frozen
+        radius = none if self.r_frozen is None else self.r_frozen
+        base = Loads.of([p.load(times[0], t_mid, None if f is None else float(f), None if r is None else float(r))
+                         for p, f, r in zip(self.protocols, held, radius)])
         return Loads.linear(base, np.asarray(times, dtype=float) - times[0])
 
     def _load_at(self, t_mid):
@@ -184,7 +199,7 @@ class Simulation:
         B = len(g)
         # the scalars of every state, one row per quantity, as Python floats in one conversion
         t_all = np.broadcast_to(np.asarray(times, dtype=float), (B // len(times), len(times))).ravel()
-        named = {"t": t_all, "p_i": loads.p_i, "r_i": r[:, 0], "r_o": r[:, -1], "lam": fl.lam, "N": fl.N,
+        named = {"t": t_all, "p_i": loads.applied(fl.s)[0], "r_i": r[:, 0], "r_o": r[:, -1], "lam": fl.lam, "N": fl.N,
                  "thickness": r[:, -1] - r[:, 0], "energy": energy}
         named.update(zip(BOOK_NAMES, np.asarray(book, dtype=float).T))
         scalars = np.empty((len(named), B))
@@ -231,6 +246,9 @@ class Simulation:
         m, k = self.model, len(times)
         loads = self._loads(times, t_mid)
         g = np.repeat(self.u[:, m.dof], k, axis=0)
+        if self._last is not None and loads.feedback:    # the last equilibrium under a feedback from now on
+            start = self._loads([self.t], t_mid)
+            self._check_stable(m.constraint(self._last, start)[1], np.full(self.variants, self.t), start)
         laws, guess = self._laws(t_mid), self._tangent_guess(times, self._load_at(t_mid))
         frozen = {self.homeostatic_time, self.protocol.force_control_from}
         tol = m.EQUILIBRIUM_TOL if times[-1] in frozen else m.equilibrium_tol(self.rtol)
@@ -239,6 +257,7 @@ class Simulation:
             if self.variants == 1:
                 self.check_reachable(times[-1])
             fl = m.solve_many(g, loads, laws, guess, tol=tol, time=np.tile(times, self.variants))
+        self._check_stable(m.constraint(fl, loads)[1], np.tile(times, self.variants), loads)
         energy = TWO_PI * np.einsum("n,bn->b", m.grid.w, fl.local.W * fl.dvdR)
         if self._E0 is None:
             self._E0 = energy[::k].copy()
@@ -269,12 +288,17 @@ class Simulation:
         return guess
 
     def _on_event(self, t, fl):
-        """At the homeostatic time the set point ``M_h`` (V, N) is frozen, at ``force_control_from`` the wall force."""
+        """At the homeostatic time the set point ``M_h`` (V, N) is frozen, at ``force_control_from`` the wall
+        force, at the feedback time the inner radius the pressure refers to (MODEL.md §13)."""
         if t == self.homeostatic_time and self.M_h is None:
             self.M_h = fl.M.copy()
         fc = self.protocol.force_control_from
         if fc is not None and t == fc and self.N_frozen is None:
             self.N_frozen = fl.N.copy()
+        if t == self.feedback_time and self.r_frozen is None:
+            self.r_frozen = np.sqrt(fl.s).copy()
+        if t == self.onset_time and self.r_onset is None:
+            self.r_onset = np.sqrt(fl.s).copy()
 
     # ------------------------------------------------------------------ stepping
     def step(self, t_end):
@@ -350,10 +374,56 @@ class Simulation:
         self.q = solver.y[None, n:].copy()
         rates = self._system.rates(self.u[0], self.t)
         fl = _batch(rates.fields)
+        self._check_stable(rates.h_y[None], [self.t], self._system.load_at(self.t))
+        self._check_runaway(fl, rates.h_y[None], rates.h_scale[None], [self.t])
         state = self._record(self._states([self.t], fl, self._system.load_at(self.t), rates.gdot[None],
                                           [rates.energy], self.q))
         self._accepted(fl, [0], solver.status == "finished", t_next)
         return state
+
+    def _check_stable(self, h_y, times, loads):
+        """Equilibria past a limit point are not followed: a negative stiffness (:meth:`Model.stiffness`) at
+        any of the batched states (variant-major at ``times``) stops the run with the history kept."""
+        radial, axial = Model.stiffness(h_y)
+        bad = (radial <= 0) | (axial <= 0)
+        if not bad.any():
+            return
+        k = int(np.flatnonzero(bad)[0])
+        t = float(times[k])
+        variant = f" (variant {k // (len(times) // self.variants)})" if self.variants > 1 else ""
+        cause = (f"the pressure, following the lumen as (r_i / r_i(t_f))^{float(loads.exponent[k]):g}, rises faster "
+                 "with r_i than the wall resists it" if loads.feedback and loads.exponent[k] != 0 else
+                 "the wall's radial stiffness under this load is negative")
+        raise NoEquilibriumError(f"no stable equilibrium at t = {t:g}{variant}: {cause} (past a limit point of the "
+                                 f"pressure-radius curve, MODEL.md §13); the lumen would snap open. The history up "
+                                 f"to there is kept", time=t, history=self.history)
+
+    def _check_runaway(self, fl, h_y, h_scale, times):
+        """Growth that ran away (MODEL.md §13): ``r_i`` beyond :data:`RUNAWAY_FACTOR` times its value at onset
+        in a stiff wall (:data:`RUNAWAY_STIFFNESS`), at any of the batched states of a step (constraint
+        Jacobian ``h_y``, scales ``h_scale``), stops the run before they are recorded (the history up to the
+        last step is kept), with the rate at which it still grows."""
+        per = len(times) // self.variants
+        onset = np.repeat(self.r_onset, per) if self.r_onset is not None else np.sqrt(fl.s[::per].repeat(per))
+        r_i = fl.r[:, 0]
+        stiff = Model.stiffness(h_y)[0] * fl.s >= RUNAWAY_STIFFNESS * h_scale[:, 0]
+        far = ~(r_i <= RUNAWAY_FACTOR * onset) & stiff
+        if not far.any():
+            return
+        k = int(np.flatnonzero(far)[0])
+        v, t = k // per, float(times[k])
+        h = self.histories[v]
+        rate = ""
+        if len(h) >= 2 and h.t[-1] > h.t[-2]:
+            rate = (f", growing at d ln r_i/dt = {np.log(h['r_i'][-1] / h['r_i'][-2]) / (h.t[-1] - h.t[-2]):.3g} "
+                    f"at t = {h.t[-1]:g}")
+        variant = f" in variant {v}" if self.variants > 1 else ""
+        raise GrowthRunawayError(
+            f"growth ran away{variant} by t = {t:g}: r_i = {r_i[k]:.4g} mm, more than {RUNAWAY_FACTOR:g} times its "
+            f"{onset[k]:.4g} mm at onset{rate}: the wall does not settle (MODEL.md §13: past a fold of its grown "
+            f"steady states there is none to settle in; biogrowth.continuation locates it). The history up to "
+            f"t = {h.t[-1]:g} is kept",
+            time=t, history=h, variants=[v] if self.variants > 1 else None, quantity="r_i")
 
     def _accepted(self, fl, ends, finished, t_next):
         """After an accepted step: the equilibria ``ends`` of its batched fields ``fl`` (the last of each
@@ -391,6 +461,7 @@ class Simulation:
         s, lam = self.guess
         y = system.unknowns(s, lam, system.loads([self.t]).mode)
         r = system.evaluate(self.u, y, [self.t], jac=True)
+        self._check_stable(r.h_y, np.full(self.variants, self.t), system.loads([self.t]))
         dx, dl = Model._newton_step(r.h, r.h_y, s)
         if Model.converged(r.h, r.h_scale, dx, dl, r.fields.lam, system.tol or Model.EQUILIBRIUM_TOL).all():
             return y, r
@@ -409,6 +480,8 @@ class Simulation:
                               f"({self.method})", time=self.t, history=self.history)
         step = solver.step()
         rates, k = step.rates, len(step.times)
+        self._check_stable(rates.h_y, np.tile(step.times, self.variants), step.loads)
+        self._check_runaway(rates.fields, rates.h_y, rates.h_scale, np.tile(step.times, self.variants))
         self._step_id += 1
         state = self._record(self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy,
                                           step.q.reshape(self.variants * k, -1)), self._step_id)
@@ -446,9 +519,9 @@ class Simulation:
         if self.protocol.mode != "stretch":
             return
         horizon = min(float(t_end), self.onset_time)
-        fc = self.protocol.force_control_from
-        if fc is not None:                       # after it the held force is not known yet
-            horizon = min(horizon, fc)
+        for later in (self.protocol.force_control_from, self.feedback_time):
+            if later is not None:                # after it the held force / the feedback's radius is not known yet
+                horizon = min(horizon, later)
         times = [t for t in self.protocol.pressure.breakpoints if 0.0 <= t <= horizon] + [horizon]
         t_peak = max(times, key=self.protocol.pressure)
         load = self.protocol.load(t_peak, t_peak)
@@ -467,31 +540,49 @@ class Simulation:
     def steady_state(self, t=None, guess=None) -> State:
         """The grown equilibrium ``M - M_h - dpsi/dg + div = 0`` under the load at ``t``, by Newton.
 
-        ``t`` defaults to the current time once past onset; the set point ``M_h`` (and a frozen wall force) must
-        be known, i.e. the simulation must have passed ``homeostatic_time``
-        (and ``force_control_from``); if not, it is advanced there first (no growth before onset).
+        ``t`` defaults to the current time once past onset; the set point ``M_h`` (and a frozen wall force,
+        the feedback's inner radius) must be known, i.e. the simulation must have passed
+        ``homeostatic_time`` (and ``force_control_from``, the feedback time); if not, a copy is advanced
+        there first (no growth before onset). ``guess``: ``g`` per degree of freedom (default: the current one).
         """
+        system, t, _, _, r = self.steady_solution(t, guess)
+        # a steady state has no history: its bookkeeping integrals are zero
+        return self._one(self._states([t], r.fields, system.loads([t]), r.gdot, r.energy,
+                                      np.zeros((self.variants, N_BOOK))))
+
+    def steady_system(self, t) -> GrowthSystem:
+        """The growth equation under the load at ``t`` (laws and axial mode as they hold just after it), with
+        what is frozen before onset known: from this simulation, or from a copy advanced there."""
+        frozen = {"homeostatic_time": (self.homeostatic_time, self.M_h),
+                  "force_control_from": (self.protocol.force_control_from, self.N_frozen),
+                  "the pressure feedback's time": (self.feedback_time, self.r_frozen)}
+        times = {what: t_k for what, (t_k, _) in frozen.items() if t_k is not None}
+        probe = Simulation(self.arteries, self.protocols, homeostatic_time=self.homeostatic_time,
+                           onset_time=self.onset_time, nodes_per_layer=self.model.nodes_per_layer,
+                           rtol=self.rtol, method=self.method) if any(
+            value is None for t_k, value in frozen.values() if t_k is not None) else self
+        if probe is not self:
+            late = [what for what, t_k in times.items() if t_k > self.onset_time]
+            if late:
+                raise InvalidInputError(f"the steady state needs what is frozen at {late[0]} (t = {times[late[0]]:g}), "
+                                        "which is after onset: run the simulation past it first")
+            probe.advance(max(times.values()))
+        after = t + 1e-12          # laws and axial mode as they hold just after t
+        return GrowthSystem(self.model, self._laws(after), probe._load_at(after), probe.M_h,
+                            (self.guess[0][0], self.guess[1][0]))
+
+    def steady_solution(self, t=None, guess=None, jac=False):
+        """The steady state as the solver sees it: ``(system, t, u, y, rates)`` -- the growth equation
+        (:meth:`steady_system`), the time of the load, the degrees of freedom ``u`` (V, n_dof), the
+        equilibrium unknowns ``y`` and the :class:`~biogrowth.evolution.Rates` there (with the
+        Jacobian if ``jac``: :mod:`biogrowth.linear_stability`)."""
         if t is None and self.t < self.onset_time:
             raise InvalidInputError("steady_state() needs the time of the load (t=...) until the "
                                     "simulation has run past onset_time")
         t = self.t if t is None else float(t)
-        need = [self.homeostatic_time]
-        if self.protocol.force_control_from is not None:
-            need.append(self.protocol.force_control_from)
-        probe = Simulation(self.arteries, self.protocols, homeostatic_time=self.homeostatic_time,
-                           onset_time=self.onset_time, nodes_per_layer=self.model.nodes_per_layer,
-                           rtol=self.rtol, method=self.method) if self.M_h is None or (
-            len(need) > 1 and self.N_frozen is None) else self
-        if probe is not self:
-            if max(need) > self.onset_time:
-                raise InvalidInputError("the steady state needs the wall force frozen at force_control_from, "
-                                        "which is after onset: run the simulation past it first")
-            probe.advance(max(need))
-        after = t + 1e-12          # laws and axial mode as they hold just after t
-        system = GrowthSystem(self.model, self._laws(after), probe._load_at(after), probe.M_h,
-                              (self.guess[0][0], self.guess[1][0]))
-        if guess is None:
-            u = self.u.copy()
+        system = self.steady_system(t)
+        if guess is None:          # from the current state, or from the steady state last solved at t
+            u = (self._steady_last[1] if self._steady_last is not None and self._steady_last[0] == t else self.u).copy()
         else:
             u = np.array(guess, dtype=float, ndmin=2)
             if u.shape[1:] != (self.model.n_dof,) or len(u) not in (1, self.variants):
@@ -500,17 +591,17 @@ class Simulation:
                                         f"shape {np.shape(guess)}", key="guess")
             u = np.repeat(u, self.variants // len(u), axis=0)
         y = self._unknowns(system, t, u, self.guess)
-        r = self._steady_newton(system, t, u, y)
-        # a steady state has no history: its bookkeeping integrals are zero
-        return self._one(self._states([t], r.fields, system.loads([t]), r.gdot, r.energy,
-                                      np.zeros((self.variants, N_BOOK))))
+        u, y, r = self._steady_newton(system, t, u, y, jac=jac)
+        self._steady_last = (t, u.copy())
+        return system, t, u, y, r
 
-    def _steady_newton(self, system, t, u, y, maxiter=100):
+    def _steady_newton(self, system, t, u, y, maxiter=100, jac=False):
         """Newton on ``udot(u, y) = 0`` and the equilibrium ``h(u, y) = 0`` together, for every variant.
 
         The step eliminates the equilibrium to first order (as in :mod:`biogrowth.collocation`):
         ``J du = -(udot - udot_y h_y^-1 h)`` with ``J`` the exact Jacobian along the constraint, then
         ``dy = -h_y^-1 (h + h_u du)``; each variant's step is halved until its corrected rate falls.
+        Returns ``(u, y, rates)`` at the solution (the rates with their Jacobian if ``jac``).
         """
         loads = system.loads([t])
         tol = self.model.EQUILIBRIUM_TOL
@@ -546,13 +637,14 @@ class Simulation:
                     bad = [int(v) for v in np.flatnonzero(~(better | done))]
                     which = f" of variant(s) {bad}" if self.variants > 1 else ""
                     raise SolverError(f"the steady state{which} at t = {t:g} was not found (Newton stalled at "
-                                      f"|gdot| = {float(np.max(norm[bad])):.3g}); try a guess closer to it", time=t,
+                                      f"|gdot| = {float(np.max(norm[bad])):.3g}); try a guess closer to it (past a fold of the grown "
+                                      f"steady states there is none: biogrowth.continuation locates folds)", time=t,
                                       variants=bad if self.variants > 1 else None)
             u, y = trial_u, trial_y
             r, h_inv, corr, rate, norm = trial
         else:
             raise SolverError(f"the steady state at t = {t:g} did not converge", time=t)
-        return system.evaluate(u, y, [t], loads=loads)
+        return u, y, system.evaluate(u, y, [t], jac=jac, loads=loads)
 
 
 #: node counts per layer tried by :func:`choose_nodes`, coarse to fine

@@ -50,6 +50,9 @@ def flatten_summary(summary: dict) -> dict:
                         for k, v in values.items():
                             row[f"{prefix}.{name}.{k}"] = v
                 continue
+            if key == "stability":                 # its scalars (the eigenvalues stay in summary.json)
+                row.update({f"{prefix}.{k}": v for k, v in value.items() if k != "eigenvalues"})
+                continue
             row[f"{prefix}.{key}"] = value
 
     for entry in summary.get("outputs", []):
@@ -89,7 +92,8 @@ def batch_key(sc):
     layers = tuple((repr(layer_shape(layer)), layer.elastic.structure(), layer.growth_energy.structure(),
                     layer.dissipation.structure()) for layer in sc.artery)
     settings = sc.settings()
-    return (layers, sc.protocol.mode, sc.protocol.force_control_from, run.steady_state,
+    return (layers, sc.protocol.mode, sc.protocol.force_control_from, sc.protocol.feedback_time(
+        sc.growth.homeostatic_time), run.steady_state, run.stability,
             repr(sorted((k, v) for k, v in settings.items())))
 
 
@@ -127,7 +131,7 @@ def _run_group(scenes, members, results, retries=1):
     number of batch attempts is bounded however many variants fail (a failed attempt may have
     crawled towards a limit point, which costs about one run alone).
     """
-    from ..scene import _check_finite, summarize
+    from ..scene import _check_finite, _stability, summarize
 
     if len(scenes) <= 1:
         for k, (scene, _) in zip(members, scenes):
@@ -139,7 +143,8 @@ def _run_group(scenes, members, results, retries=1):
         sim = Simulation([sc.artery for sc in scs], [sc.protocol for sc in scs], **scs[0].settings())
         histories = sim.run(scs[0].run.end_time)
         steady = sim.steady_state() if scs[0].run.steady_state else [None] * len(scs)
-        summaries = [summarize(sc, sim, h, st) for sc, h, st in zip(scs, histories, steady)]
+        stable = _stability(sim) if scs[0].run.stability else [None] * len(scs)
+        summaries = [summarize(sc, sim, h, st, sb) for sc, h, st, sb in zip(scs, histories, steady, stable)]
         for summary in summaries:
             _check_finite(summary, sim)
     except Exception as err:                    # anything (a law that does not batch, too): retry smaller

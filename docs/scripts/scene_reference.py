@@ -68,6 +68,8 @@ FIELD_NOTES = {
     ("LoadingModel", "pressure"): "Internal pressure `p_i` (kPa): a number, or `[[t, p], ...]` interpolated "
                                   "linearly and held constant after the last time.",
     ("LoadingModel", "axial"): "The axial condition: exactly one of `stretch`, `force`, `closed_end_force`.",
+    ("LoadingModel", "pressure_feedback"): "The pressure follows the lumen from a time on (MODEL.md §13); "
+                                           "absent: no feedback.",
     ("AxialModel", "stretch"): "Stretch control: the axial stretch `lam` (-), a number or `[[t, lam], ...]`.",
     ("AxialModel", "force_control_from"): "With `stretch` only: hold the stretch until this time, then hold "
                                           "the wall force `N` reached there (the paper-like protocol).",
@@ -84,6 +86,8 @@ FIELD_NOTES = {
     ("RunModel", "rtol"): "Relative accuracy asked of the time integration.",
     ("RunModel", "nodes_per_layer"): "Gauss-Lobatto-Legendre nodes per layer: one number for every layer, "
                                      "or a list with one per layer.",
+    ("RunModel", "stability"): "Also the stability of the steady state: `steady_state.stability` in summary.json "
+                               "(stable, slowest rate, growth time scale, the slowest eigenvalues; docs/stability.md).",
     ("RunModel", "method"): "Time integrator: `collocation` (default; Radau IIA collocation of growth and "
                             "equilibrium together, order 2s-1) or one of scipy's; the implicit ones get the "
                             "exact Jacobian.",
@@ -152,6 +156,12 @@ RULES = [
     Rule("SceneModel", "`run.steady_state: true` needs the wall force frozen by onset: "
          "`loading.axial.force_control_from`, when given, is at most `growth.onset_time`.",
          _set(("loading", "axial", "force_control_from"), 15.0), "force_control_from", ("SceneModel._times",)),
+    Rule("SceneModel", "`run.stability: true` needs `run.steady_state: true`.",
+         lambda d: d["run"].update(stability=True, steady_state=False), "run.stability", ("SceneModel._times",)),
+    Rule("SceneModel", "`run.steady_state: true` needs the feedback's inner radius frozen by onset: "
+         "`loading.pressure_feedback.from`, when given, is at most `growth.onset_time`.",
+         _set(("loading", "pressure_feedback"), {"exponent": 1.0, "from": 15.0}), "pressure_feedback.from",
+         ("SceneModel._times",)),
     Rule("LayerModel", "`name` is 1 to {MAX_NAME} printable characters without commas (it heads CSV columns).",
          _set(("layers", 0, "name"), "media, inner"), "name", ("LayerModel._name",)),
     Rule("LayerModel", "`inner_radius` < `outer_radius`.",
@@ -378,7 +388,7 @@ def model_section(model: type, paths: list[str]) -> list[str]:
         kind_text = f"a law mapping `{{law: NAME, ...}}`: see [{KIND_TITLES[kind].lower()}](#{slug(KIND_TITLES[kind])})" \
             if kind else ""
         out.append("| " + " | ".join(cell(c) for c in (
-            f"`{name}`", kind_text or type_text(field.annotation), default_text(field),
+            f"`{field.alias or name}`", kind_text or type_text(field.annotation), default_text(field),
             constraint_text(field.metadata), meaning)) + " |")
     rules = rules_for(model.__name__)
     if rules:
