@@ -45,25 +45,24 @@ def _g_vs_t(ax, h, label, color):  # g at the inner and outer wall against time
     ax.plot(h.t, h["g"][:, -1], "--", color=color, label=f"{label}, $R_o$")
 
 
-def fig1(run, fig=None):
+def _growth(run, cases, title, fig):
+    """``g`` at the inner and outer radii against time, one colour per case ``{label: scene}``."""
     fig = new_figure(fig, (7, 4.5))
     ax = fig.subplots()
-    for (label, name), c in zip(SINGLE.items(), COLORS):
+    for (label, name), c in zip(cases.items(), COLORS):
         _g_vs_t(ax, run(name), label, c)
-    ax.set(xlabel=T_LABEL, ylabel=G_LABEL, title="Fig. 1: growth at the inner and outer radii")
+    ax.set(xlabel=T_LABEL, ylabel=G_LABEL, title=title)
     ax.legend(fontsize=7, ncol=2)
     return fig
+
+
+def fig1(run, fig=None):
+    return _growth(run, SINGLE, "Fig. 1: growth at the inner and outer radii", fig)
 
 
 def fig1_literal(run, fig=None):
-    fig = new_figure(fig, (7, 4.5))
-    ax = fig.subplots()
-    for (label, name), c in zip(LITERAL.items(), COLORS):
-        _g_vs_t(ax, run(name), label, c)
-    ax.set(xlabel=T_LABEL, ylabel=G_LABEL,
-           title="Fig. 1, anisotropic: the MPa reading of $\\kappa_g$, K against the literal kPa one")
-    ax.legend(fontsize=7, ncol=2)
-    return fig
+    return _growth(run, LITERAL, "Fig. 1, anisotropic: the MPa reading of $\\kappa_g$, K against the literal kPa one",
+                   fig)
 
 
 def fig2(run, fig=None):
