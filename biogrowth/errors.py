@@ -14,8 +14,10 @@ and the scene reader alike.
 """
 from __future__ import annotations
 
+import itertools
 import math
 import numbers
+import reprlib
 
 
 class BiogrowthError(Exception):
@@ -51,6 +53,12 @@ class InvalidInputError(BiogrowthError, ValueError):
 
 class InvalidTypeError(InvalidInputError, TypeError):
     """An argument of the wrong kind (e.g. a number where a function is needed); also a TypeError."""
+
+
+class InvalidKeyError(InvalidInputError, KeyError):
+    """A name that is not one of those known (``history["nope"]``); also a KeyError."""
+
+    __str__ = Exception.__str__                     # the message, not KeyError's repr of it
 
 
 class NoEquilibriumError(BiogrowthError):
@@ -91,13 +99,52 @@ class GrowthRunawayError(SolverError):
 
 
 # ---------------------------------------------------------------------------- input checks
+#: a repr that stops early (a list of a million numbers, a long string) instead of writing it all
+_REPR = reprlib.Repr()
+_REPR.maxlist = _REPR.maxtuple = _REPR.maxdict = _REPR.maxset = 12
+_REPR.maxstring = _REPR.maxother = _REPR.maxlong = 120
+_REPR.maxlevel = 3
+
+
 def short_repr(value, limit=80) -> str:
-    text = repr(value)
+    try:
+        text = _REPR.repr(value)
+    except ValueError:                                # an integer of more than 4300 digits has no repr
+        digits = int(abs(value).bit_length() * math.log10(2)) + 1 if isinstance(value, int) else None
+        text = f"<an integer of about {digits} digits>" if digits else f"<a {type(value).__name__}>"
     return text if len(text) <= limit else text[:limit - 5] + " ...)"
 
 
 def is_bool(value) -> bool:
     return isinstance(value, bool) or type(value).__name__ == "bool_"      # numpy.bool_ too
+
+
+def plain(value):
+    """A numpy number or array as the Python number or (nested) list it holds; anything else as it is.
+
+    The one place where numpy input meets the rules below: ``np.float64(3)``, ``np.array(3.0)`` and
+    ``np.array([[0, 1], [5, 2]])`` are read as ``3.0`` and ``[[0, 1], [5, 2]]``, whether they come
+    to a constructor or inside a scene mapping."""
+    tolist = getattr(value, "tolist", None)
+    if not (callable(tolist) and hasattr(value, "dtype")) or getattr(value, "size", 0) > PLAIN_SIZE:
+        return value                                # a huge array stays one, to be refused by its size
+    return tolist()
+
+
+#: the largest array :func:`plain` turns into a list
+PLAIN_SIZE = 100_000
+
+
+def check_items(value, key, *, most, what="a list") -> list:
+    """``value`` -- a list, a tuple, an array or any iterable but a string or a mapping -- as a list of at
+    most ``most`` items (an endless generator is refused after ``most + 1``, not consumed)."""
+    value = plain(value)
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+        raise InvalidTypeError(f"{key} must be {what}; got {short_repr(value)}", key=key)
+    items = list(itertools.islice(value, most + 1))
+    if len(items) > most:
+        raise InvalidInputError(f"{key} holds more than {most} items; at most {most} are accepted", key=key)
+    return items
 
 
 def check_number(value, key, *, gt=None, ge=None, lt=None, le=None, unit="", hint="") -> float:
@@ -106,6 +153,7 @@ def check_number(value, key, *, gt=None, ge=None, lt=None, le=None, unit="", hin
     Raises :class:`InvalidInputError` naming ``key``, the rule, the value and ``hint`` (what to try).
     """
     tail = f"; {hint}" if hint else ""
+    value = plain(value)
     if is_bool(value) or not isinstance(value, numbers.Real):
         raise InvalidInputError(f"{key} must be a number; got {short_repr(value)}{tail}", key=key)
     try:
@@ -125,6 +173,7 @@ def check_number(value, key, *, gt=None, ge=None, lt=None, le=None, unit="", hin
 
 def check_integer(value, key, *, lo=None, hi=None, hint="") -> int:
     """``value`` as an int (a whole number, never a bool) within ``[lo, hi]``."""
+    value = plain(value)
     if is_bool(value) or not isinstance(value, numbers.Real):
         raise InvalidInputError(f"{key} must be a whole number; got {short_repr(value)}", key=key)
     if isinstance(value, numbers.Integral):
@@ -154,6 +203,7 @@ def check_pairs(points, key, *, max_points=10_000, value_rule=None):
     Times increase strictly; every entry is a finite number; at most ``max_points`` pairs.
     ``value_rule`` is a dict of bounds for the values (``check_number`` keywords).
     """
+    points = plain(points)
     if is_bool(points) or isinstance(points, numbers.Real):
         points = [[0.0, points]]
     if isinstance(points, (str, bytes, dict)) or not hasattr(points, "__len__"):
@@ -165,6 +215,7 @@ def check_pairs(points, key, *, max_points=10_000, value_rule=None):
         raise InvalidInputError(f"{key} has {len(points)} pairs; at most {max_points} are accepted", key=key)
     out = []
     for k, pair in enumerate(points):
+        pair = plain(pair)
         if isinstance(pair, (str, bytes, dict)) or not hasattr(pair, "__len__") or len(pair) != 2:
             raise InvalidInputError(f"{key}[{k}] must be a [time, value] pair; got {short_repr(pair)}", key=key)
         t = check_number(pair[0], f"{key}[{k}] time")

@@ -2,9 +2,12 @@
 from __future__ import annotations
 
 import json
+import zipfile
 from dataclasses import dataclass, field
 
 import numpy as np
+
+from .errors import InvalidInputError, InvalidKeyError, check_integer, check_number, one_line, short_repr
 
 #: name -> (unit, description) of every recorded quantity
 QUANTITIES = {
@@ -115,6 +118,8 @@ class History:
 
     def __getitem__(self, name) -> np.ndarray:
         entries = list(self._entries)               # a consistent snapshot
+        if not isinstance(name, str):
+            raise InvalidKeyError(f"no quantity {short_repr(name)}: quantities are named by strings, such as 'g'")
         key = (name, len(entries), entries[-1][0].t if entries else None)
         if key not in self._cache:
             if name in QUANTITIES:
@@ -129,7 +134,7 @@ class History:
                 from .residual import opening_angle
                 a = np.array(opening_angle(self), dtype=float)
             else:
-                raise KeyError(f"no quantity {name!r}; known: {sorted(QUANTITIES)}, "
+                raise InvalidKeyError(f"no quantity {short_repr(name)}; known: {sorted(QUANTITIES)}, "
                                f"{['thickness:' + n for n in self.layers]} and 'opening_angle' (computed on request)")
             a.setflags(write=False)
             self._cache = {k: v for k, v in self._cache.items() if k[1:] == key[1:]}
@@ -144,6 +149,8 @@ class History:
         return list(QUANTITIES) + ["thickness:" + n for n in self.layers]
 
     def state(self, k) -> State:
+        """The ``k``-th state (negative from the end, as for a list)."""
+        k = check_integer(k, "k", lo=-len(self), hi=len(self) - 1)
         return self._entries[k][0]
 
     def at(self, t, name):
@@ -154,15 +161,17 @@ class History:
         restart (where ``gdot`` may jump), a cubic through neighbouring states of the same
         segment. Scalars come back as floats, fields as arrays.
         """
+        values = self[name]                         # an unknown name first
         times, seg = self.t, self["segment"]
+        t = check_number(t, "t")
         if not times[0] <= t <= times[-1]:
-            raise ValueError(f"t = {t} is outside the recorded interval [{times[0]}, {times[-1]}]")
+            raise InvalidInputError(f"t = {t:g} is outside the recorded interval [{times[0]:g}, {times[-1]:g}]",
+                                    key="t")
         exact = np.flatnonzero(times == t)
         if exact.size:
             value = self[name][exact[-1]]
             return float(value) if np.ndim(value) == 0 else np.array(value)
         k = int(np.searchsorted(times, t) - 1)
-        values = self[name]
         steps = self["step"]
         if steps[k + 1] >= 0:
             idx = np.flatnonzero(steps == steps[k + 1])
@@ -251,16 +260,38 @@ class History:
 
     @classmethod
     def load(cls, path) -> History:
+        """The history saved by :meth:`save` (never unpickled: ``allow_pickle=False``).
+
+        Anything else -- a missing or unreadable file, not an ``.npz``, one without the names and
+        the shapes :meth:`save` writes -- is an :class:`InvalidInputError` naming the file and why."""
+        try:
+            return cls._load(path)
+        except (OSError, EOFError, ValueError, KeyError, TypeError, IndexError, zipfile.BadZipFile) as err:
+            why = getattr(err, "strerror", None) or one_line(err) or type(err).__name__
+            raise InvalidInputError(f"{str(path)!r} is not a biogrowth history file ({short_repr(why, 160)}; "
+                                    "History.save writes them, never unpickled)", key="path") from None
+
+    @classmethod
+    def _load(cls, path) -> History:
         with np.load(path, allow_pickle=False) as data:
             header = json.loads(str(data["header"]))
-            h = cls(data["R"], header["layers"], [slice(a, b) for a, b in header["slices"]],
-                    header["meta"])
+            layers, slices, meta = header["layers"], header["slices"], header["meta"]
+            if not (isinstance(layers, list) and isinstance(meta, dict) and len(slices) == len(layers)):
+                raise ValueError("its header does not describe the layers")
+            h = cls(data["R"], layers, [slice(int(a), int(b)) for a, b in slices], meta)
             columns = {k: np.array(data[k]) for k in QUANTITIES}
             thick = {n: np.array(data["thickness:" + n]) for n in h.layers}
-            steps = data["step"] if "step" in data else np.full(len(data["segment"]), -1)
+            segments = np.array(data["segment"])
+            steps = np.array(data["step"]) if "step" in data else np.full(len(segments), -1)
+            count, N = len(segments), len(h.R)
+            shapes = {k: ((count,) if k in SCALARS else (count, N)) for k in QUANTITIES}
+            arrays = {**columns, **{f"thickness:{k}": a for k, a in thick.items()}, "step": steps}
+            bad = [k for k, a in arrays.items() if a.shape != shapes.get(k, (count,))]
+            if bad:
+                raise ValueError(f"{bad[0]} has shape {arrays[bad[0]].shape}, not {shapes.get(bad[0], (count,))}")
             h._entries = [(State({k: (float(columns[k][i]) if columns[k].ndim == 1 else columns[k][i])
                                   for k in QUANTITIES}, {n: float(thick[n][i]) for n in h.layers}),
-                           int(seg), int(step)) for i, (seg, step) in enumerate(zip(data["segment"], steps))]
+                           int(seg), int(step)) for i, (seg, step) in enumerate(zip(segments, steps))]
         return h
 
     def to_csv(self, path):

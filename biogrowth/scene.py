@@ -24,7 +24,7 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Fie
 
 from .artery import MAX_LAYERS, Artery, Layer, check_name
 from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
-                     one_line, short_repr)
+                     one_line, plain, short_repr)
 from .export import summary_units
 from .registry import build_law, law_to_scene, problems, problems_of, pydantic_errors, suggest
 from .residual import opening_angle
@@ -361,7 +361,7 @@ def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset
             del entry["eigenstrain"]["omega2"]
             entry["opening_angle"] = layer.opening_angle
     try:
-        run = RunModel(**run).model_dump()
+        run = RunModel(**_plain_data(run, [0])).model_dump()
     except ValidationError as err:
         raise _invalid(err, ("run",)) from None
     return {"name": name, "layers": layers, "loading": protocol.to_scene(),
@@ -579,9 +579,25 @@ def _read_file(path, label) -> bytes:
     return b"".join(chunks)
 
 
+def _plain_data(node, budget):
+    """A scene built in Python, with numpy numbers and arrays in it, as the plain data a file gives
+    (:func:`plain`: the same rule as the constructors'); ``budget[0]`` counts the values that arrays
+    bring, refused beyond ``MAX_ELEMENTS`` before they are converted."""
+    if isinstance(node, dict):
+        return {k: _plain_data(v, budget) for k, v in node.items()}
+    if isinstance(node, (list, tuple)):
+        return [_plain_data(v, budget) for v in node]
+    budget[0] += getattr(node, "size", 0) if hasattr(node, "dtype") else 0
+    if budget[0] > MAX_ELEMENTS:
+        raise InvalidInputError(f"scene holds more than {MAX_ELEMENTS} values; shorten its lists "
+                                f"(at most {MAX_POINTS} pairs per series, {MAX_OUTPUT_TIMES} output times)")
+    return plain(node)
+
+
 def _read(source) -> dict:
     if isinstance(source, dict):
-        data = source
+        check_structure(source)                     # bounded depth before the walk below
+        data = _plain_data(source, [0])
     else:
         if not isinstance(source, (str, os.PathLike)):
             raise InvalidInputError(f"a scene is a mapping, a file path or a built-in name; got "

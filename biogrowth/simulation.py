@@ -16,8 +16,8 @@ import numpy as np
 from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from .artery import Artery
-from .errors import (BiogrowthError, GrowthRunawayError, InvalidInputError, NoEquilibriumError, SolverError,
-                     check_integer, check_number)
+from .errors import (BiogrowthError, GrowthRunawayError, InvalidInputError, InvalidTypeError, NoEquilibriumError,
+                     SolverError, check_integer, check_items, check_number, plain, short_repr)
 from .collocation import Collocation
 from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem, _inverse
 from .history import History, State
@@ -38,6 +38,15 @@ IMPLICIT = {"collocation", "Radau", "BDF", "LSODA"}
 #: lumen widens because the load nears the elastic limit point, which is reported as such when passed)
 RUNAWAY_FACTOR = 10.0
 RUNAWAY_STIFFNESS = 0.1
+
+
+def _objects(value, key, kind) -> list:
+    """``value``, a list of ``kind`` (at most 100,000: a parameter study's variants)."""
+    items = check_items(value, key, most=100_000, what=f"a {kind.__name__} or a list of them")
+    for k, item in enumerate(items):
+        if not isinstance(item, kind):
+            raise InvalidTypeError(f"{key}[{k}] must be a {kind.__name__}; got {short_repr(item)}", key=key)
+    return items
 
 
 class Simulation:
@@ -69,12 +78,13 @@ class Simulation:
         if not t_h <= t_on:
             raise InvalidInputError(
                 f"growth times must satisfy 0 <= homeostatic_time <= onset_time; got {t_h}, {t_on}")
-        if method not in METHODS:
-            raise InvalidInputError(f"method must be one of {sorted(METHODS)}; got {method!r}")
+        if not isinstance(method, str) or method not in METHODS:
+            raise InvalidInputError(f"method must be one of {sorted(METHODS)}; got {short_repr(method)}", key="method")
         #: True when the arteries were given as a list: states and histories then come as lists too
         self.batched = not isinstance(artery, Artery)
-        arteries = [artery] if isinstance(artery, Artery) else list(artery)
-        protocols = [protocol] * len(arteries) if isinstance(protocol, Protocol) else list(protocol)
+        arteries = [artery] if isinstance(artery, Artery) else _objects(artery, "artery", Artery)
+        protocols = ([protocol] * len(arteries) if isinstance(protocol, Protocol) else
+                     _objects(protocol, "protocol", Protocol))
         V = len(arteries)
         if V == 0:
             raise InvalidInputError("a batch of variants needs at least one artery; got an empty list")
@@ -99,18 +109,16 @@ class Simulation:
                 raise InvalidInputError(f"nodes_per_layer lists {len(counts)} counts for {len(artery)} layer(s); "
                                         "give one per layer or a single number", key="nodes_per_layer")
             nodes_per_layer = [check_integer(n, "nodes_per_layer", lo=3, hi=200) for n in counts]
-        if len(output_times) > 10_000:
-            raise InvalidInputError(f"output_times holds {len(output_times)} times; at most 10000",
-                                    key="output_times")
-        output_times = [check_number(t, "output_times", ge=0) for t in output_times]
+        output_times = [check_number(t, "output_times", ge=0) for t in
+                        check_items(output_times, "output_times", most=10_000, what="a list of times")]
         self.artery, self.protocol = artery, protocol
         self.arteries, self.protocols, self.variants = arteries, protocols, V
         self.homeostatic_time, self.onset_time = t_h, t_on
         self.rtol, self.method = float(rtol), method
         self.output_times = sorted(float(t) for t in output_times)
-        self.pre_onset_samples = int(pre_onset_samples)
-        self.max_steps = int(max_steps)
-        self.end_time = None if end_time is None else float(end_time)
+        self.pre_onset_samples = check_integer(pre_onset_samples, "pre_onset_samples", lo=1, hi=10_000)
+        self.max_steps = check_integer(max_steps, "max_steps", lo=1)
+        self.end_time = None if end_time is None else check_number(end_time, "end_time", ge=0)
         if isinstance(nodes_per_layer, str):
             if nodes_per_layer != "auto":
                 raise InvalidInputError(f"nodes_per_layer must be a count, a list of counts or 'auto'; "
@@ -301,8 +309,17 @@ class Simulation:
             self.r_onset = np.sqrt(fl.s).copy()
 
     # ------------------------------------------------------------------ stepping
+    def _target(self, t, key):
+        """``t`` as a time to go to: a finite number, not before the current time."""
+        t = check_number(t, key)
+        if t < self.t:
+            raise InvalidInputError(f"{key} = {t:g} is before the current time t = {self.t:g}: a simulation runs "
+                                    "forward only (make a new Simulation to start again)", key=key)
+        return t
+
     def step(self, t_end):
         """Take one accepted step towards ``t_end``; returns the new :class:`State` (None at the end)."""
+        t_end = self._target(t_end, "t_end")
         if self.t >= t_end:
             return None
         start = _time.perf_counter()
@@ -491,9 +508,7 @@ class Simulation:
 
     def advance(self, t):
         """Integrate exactly to ``t`` (an event is placed there); returns the state at ``t``."""
-        t = float(t)
-        if t < self.t:
-            raise InvalidInputError(f"cannot advance backwards from t = {self.t} to {t}")
+        t = self._target(t, "t")
         if t not in self.output_times:
             self.output_times = sorted(self.output_times + [t])
             for h in self.histories:
@@ -504,9 +519,13 @@ class Simulation:
         return self._one([h.state(len(h) - 1) for h in self.histories])
 
     def iterate(self, t_end):
-        """Yield every accepted state up to ``t_end``."""
-        while self.t < t_end:
-            yield self.step(t_end)
+        """Yield every accepted state up to ``t_end`` (checked when called, before the first step)."""
+        t_end = self._target(t_end, "t_end")
+
+        def states():
+            while self.t < t_end:
+                yield self.step(t_end)
+        return states()
 
     def check_reachable(self, t_end):
         """Before any time is spent: the highest pressure before onset must admit an equilibrium.
@@ -530,7 +549,7 @@ class Simulation:
 
     def run(self, t_end):
         """Run to ``t_end`` and return the :class:`History` (a list of them, one per variant, for a batch)."""
-        for _ in self.iterate(t_end):
+        for _ in self.iterate(self._target(t_end, "t_end")):
             pass
         for h in self.histories:
             h.meta.update(steps=self.steps, wall_s=self.wall_time)
@@ -579,16 +598,22 @@ class Simulation:
         if t is None and self.t < self.onset_time:
             raise InvalidInputError("steady_state() needs the time of the load (t=...) until the "
                                     "simulation has run past onset_time")
-        t = self.t if t is None else float(t)
+        t = self.t if t is None else check_number(t, "t", ge=0)
         system = self.steady_system(t)
         if guess is None:          # from the current state, or from the steady state last solved at t
             u = (self._steady_last[1] if self._steady_last is not None and self._steady_last[0] == t else self.u).copy()
         else:
-            u = np.array(guess, dtype=float, ndmin=2)
-            if u.shape[1:] != (self.model.n_dof,) or len(u) not in (1, self.variants):
+            try:
+                u = np.array(plain(guess), dtype=float, ndmin=2)
+            except (TypeError, ValueError):
+                u = np.zeros((0, 0))                 # refused below, as any shape but the right one
+            if u.ndim != 2 or u.shape[1:] != (self.model.n_dof,) or len(u) not in (1, self.variants):
                 raise InvalidInputError(f"steady_state guess must hold {self.model.n_dof} values of g (one per "
                                         f"degree of freedom){' per variant' if self.variants > 1 else ''}; got "
                                         f"shape {np.shape(guess)}", key="guess")
+            if not (np.isfinite(u).all() and (u > 0).all()):
+                raise InvalidInputError(f"steady_state guess must hold finite, positive values of g; got "
+                                        f"{short_repr(guess)}", key="guess")
             u = np.repeat(u, self.variants // len(u), axis=0)
         y = self._unknowns(system, t, u, self.guess)
         u, y, r = self._steady_newton(system, t, u, y, jac=jac)
