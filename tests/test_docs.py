@@ -4,8 +4,8 @@
   and the notes and rules that script adds to the schema are true of the code;
 * every relative link (and image) in ``docs/*.md`` and ``README.md`` points to an existing file,
   and every ``#anchor`` to an existing heading;
-* the copied statements table in ``docs/reproducing.md`` equals the one in ``docs/formulation.md``,
-  and that page names every scene behind the figures;
+* the statements table of ``docs/formulation.md`` §8 and its copy in ``docs/reproducing.md`` are
+  what ``docs/scripts/statements.py`` computes now, and that page names every scene behind the figures;
 * the code of the tutorial, of the residual-stress page and of the how-to runs as written (the how-to's
   contract test too).
 """
@@ -194,20 +194,12 @@ def test_relative_links_resolve(page):
 
 
 # ------------------------------------------------------------------------------ reproducing
-def _statements_table(text: str) -> list[str]:
-    lines = text[text.index("## 8. "):].splitlines()
-    start = next(i for i, line in enumerate(lines) if line.startswith("|"))
-    end = start
-    while end < len(lines) and lines[end].startswith("|"):
-        end += 1
-    return lines[start:end]
-
-
-def test_statements_table_is_the_formulations():
-    text = (DOCS / "reproducing.md").read_text()
-    copied = text.split("<!-- BEGIN statements table")[1].split("-->", 1)[1].split("<!-- END statements table")[0]
-    assert copied.strip().splitlines() == _statements_table((DOCS / "formulation.md").read_text()), \
-        "docs/reproducing.md: copy the statements table of docs/formulation.md §8 again"
+def test_the_statements_in_the_docs_are_what_the_code_computes_now():
+    """docs/formulation.md §8 (the table and the energy balance) and its copy in docs/reproducing.md are
+    the blocks docs/scripts/statements.py computes from the code now: a number that drifts fails here."""
+    proc = subprocess.run([sys.executable, str(DOCS / "scripts" / "statements.py"), "--check"], capture_output=True,
+                          text=True, timeout=600, cwd=ROOT)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
 def test_reproducing_names_every_figure_scene_and_image():
