@@ -29,7 +29,7 @@ from .export import summary_units
 from .registry import build_law, law_to_scene, problems, problems_of, pydantic_errors, suggest
 from .residual import opening_angle
 from .protocol import Protocol
-from .simulation import METHODS, Simulation
+from .simulation import MAX_NODES, METHODS, Simulation
 
 #: a scene file larger than this is refused (bytes)
 MAX_FILE_BYTES = 1_000_000
@@ -37,8 +37,8 @@ MAX_FILE_BYTES = 1_000_000
 MAX_DEPTH = 20
 #: the most values (mapping entries and list items, all levels) a scene may hold
 MAX_ELEMENTS = 100_000
-#: nodes per layer accepted
-NODES_RANGE = (3, 200)
+#: nodes per layer accepted (and at most MAX_NODES in all)
+NODES_RANGE = (3, MAX_NODES)
 #: the most output times, and the most [time, value] pairs of one series
 MAX_OUTPUT_TIMES = 10_000
 MAX_POINTS = 10_000
@@ -257,6 +257,12 @@ class SceneModel(_Strict):
         if isinstance(r.nodes_per_layer, list) and len(r.nodes_per_layer) != len(self.layers):
             raise ValueError(f"run.nodes_per_layer lists {len(r.nodes_per_layer)} counts for "
                              f"{len(self.layers)} layer(s); give one per layer or a single number")
+        if r.nodes_per_layer != "auto":
+            counts = r.nodes_per_layer if isinstance(r.nodes_per_layer, list) else [r.nodes_per_layer] * len(self.layers)
+            if sum(counts) > MAX_NODES:
+                raise ValueError(f"run.nodes_per_layer gives {sum(counts)} nodes in all ({len(self.layers)} layer(s)); "
+                                 f"at most {MAX_NODES} (time grows as the cube of the count: 12-24 per layer "
+                                 "resolve the paper's scenes)")
         fc = self.loading.axial.force_control_from
         if r.steady_state and fc is not None and fc > g.onset_time:
             raise ValueError(f"run.steady_state needs the wall force frozen by onset: loading.axial."

@@ -38,6 +38,11 @@ IMPLICIT = {"collocation", "Radau", "BDF", "LSODA"}
 #: lumen widens because the load nears the elastic limit point, which is reported as such when passed)
 RUNAWAY_FACTOR = 10.0
 RUNAWAY_STIFFNESS = 0.1
+#: the most nodes of a simulation, all layers together. The growth Jacobian and the stage systems
+#: are dense in the nodes, so time grows about as N^3 and memory as N^2: a paper-like run took 0.8 s
+#: and 110 MB at 200 nodes, 2.5 s and 150 MB at 400, 33 s and 460 MB at 1000 (one core,
+#: benchmarks/size.py; docs/performance.md)
+MAX_NODES = 400
 
 
 def _objects(value, key, kind) -> list:
@@ -108,7 +113,11 @@ class Simulation:
             if len(counts) != len(artery):
                 raise InvalidInputError(f"nodes_per_layer lists {len(counts)} counts for {len(artery)} layer(s); "
                                         "give one per layer or a single number", key="nodes_per_layer")
-            nodes_per_layer = [check_integer(n, "nodes_per_layer", lo=3, hi=200) for n in counts]
+            nodes_per_layer = [check_integer(n, "nodes_per_layer", lo=3, hi=MAX_NODES) for n in counts]
+            if sum(nodes_per_layer) > MAX_NODES:
+                raise InvalidInputError(f"nodes_per_layer gives {sum(nodes_per_layer)} nodes in all; at most "
+                                        f"{MAX_NODES} (time grows as the cube of the count: 12-24 per layer "
+                                        "resolve the paper's scenes)", key="nodes_per_layer")
         output_times = [check_number(t, "output_times", ge=0) for t in
                         check_items(output_times, "output_times", most=10_000, what="a list of times")]
         self.artery, self.protocol = artery, protocol
@@ -605,7 +614,7 @@ class Simulation:
         else:
             try:
                 u = np.array(plain(guess), dtype=float, ndmin=2)
-            except (TypeError, ValueError):
+            except (TypeError, ValueError, OverflowError):
                 u = np.zeros((0, 0))                 # refused below, as any shape but the right one
             if u.ndim != 2 or u.shape[1:] != (self.model.n_dof,) or len(u) not in (1, self.variants):
                 raise InvalidInputError(f"steady_state guess must hold {self.model.n_dof} values of g (one per "
@@ -687,7 +696,8 @@ def choose_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol) ->
     of the gradient term sit (MODEL.md §6).
     """
     previous = None
-    for n in NODE_LADDER:
+    ladder = [n for n in NODE_LADDER if n * len(artery) <= MAX_NODES]
+    for n in ladder:
         sim = Simulation(artery, protocol, homeostatic_time=homeostatic_time, onset_time=onset_time,
                          nodes_per_layer=n, rtol=min(rtol, 1e-8), pre_onset_samples=1)
         if t_end > onset_time:
@@ -699,4 +709,4 @@ def choose_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol) ->
         if previous is not None and np.max(np.abs(probe - previous) / np.abs(probe)) < 0.1 * rtol:
             return n
         previous = probe
-    return NODE_LADDER[-1]
+    return ladder[-1]

@@ -141,6 +141,7 @@ def _constants():
     """Limits quoted by the rules, read from the code (a rename fails loudly, never silently)."""
     from biogrowth import artery, simulation
     return {"MAX_NAME": artery.MAX_NAME, "NODES_LO": scene.NODES_RANGE[0], "NODES_HI": scene.NODES_RANGE[1],
+            "MAX_NODES": simulation.MAX_NODES,
             "METHODS": ", ".join(f"`{m}`" for m in sorted(simulation.METHODS))}
 
 
@@ -153,6 +154,9 @@ RULES = [
          _set(("run", "output_times"), [5.0, 25.0]), "output_times", ("SceneModel._times",)),
     Rule("SceneModel", "A list `run.nodes_per_layer` has one count per layer.",
          _set(("run", "nodes_per_layer"), [12]), "nodes_per_layer", ("SceneModel._times",)),
+    Rule("SceneModel", "The layers have at most {MAX_NODES} nodes in all (`run.nodes_per_layer` summed over the "
+         "layers): the cost grows as the cube of the count (docs/performance.md).",
+         _set(("run", "nodes_per_layer"), 201), "nodes in all", ("SceneModel._times",)),
     Rule("SceneModel", "`run.steady_state: true` needs the wall force frozen by onset: "
          "`loading.axial.force_control_from`, when given, is at most `growth.onset_time`.",
          _set(("loading", "axial", "force_control_from"), 15.0), "force_control_from", ("SceneModel._times",)),
