@@ -7,7 +7,7 @@ import numpy as np
 
 from .constitutive import (DissipationPotential, EigenstrainField, ElasticEnergy, GrowthEnergy,
                            as_eigenstrain)
-from .errors import InvalidInputError, check_number, short_repr
+from .errors import InvalidInputError, check_items, check_number, short_repr
 
 #: the most layers an artery may have
 MAX_LAYERS = 20
@@ -133,13 +133,10 @@ class Artery:
     """Contiguous layers, inside out: each starts where the previous one ends."""
 
     def __init__(self, layers):
-        if isinstance(layers, (str, bytes, dict)) or not hasattr(layers, "__iter__"):
-            raise InvalidInputError(f"an artery is a list of Layer objects, inside out; got {short_repr(layers)}")
-        layers = list(layers)
+        layers = check_items(layers, "layers", most=MAX_LAYERS, what="a list of Layer objects, inside out",
+                             noun="layers")
         if not layers:
             raise InvalidInputError("an artery needs at least one layer")
-        if len(layers) > MAX_LAYERS:
-            raise InvalidInputError(f"an artery has at most {MAX_LAYERS} layers; got {len(layers)}")
         for k, layer in enumerate(layers):
             if not isinstance(layer, Layer):
                 raise InvalidInputError(f"layers[{k}] must be a Layer; got {short_repr(layer)}")

@@ -107,8 +107,9 @@ _REPR.maxlevel = 3
 
 
 def short_repr(value, limit=80) -> str:
+    """``repr(value)`` on one line, at most ``limit`` characters (and computed only so far)."""
     try:
-        text = _REPR.repr(value)
+        text = one_line(_REPR.repr(value))
     except ValueError:                                # an integer of more than 4300 digits has no repr
         digits = int(abs(value).bit_length() * math.log10(2)) + 1 if isinstance(value, int) else None
         text = f"<an integer of about {digits} digits>" if digits else f"<a {type(value).__name__}>"
@@ -135,15 +136,15 @@ def plain(value):
 PLAIN_SIZE = 100_000
 
 
-def check_items(value, key, *, most, what="a list") -> list:
+def check_items(value, key, *, most, what="a list", noun="items") -> list:
     """``value`` -- a list, a tuple, an array or any iterable but a string or a mapping -- as a list of at
     most ``most`` items (an endless generator is refused after ``most + 1``, not consumed)."""
     value = plain(value)
-    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__"):
+    if isinstance(value, (str, bytes, dict)) or not hasattr(value, "__iter__") or getattr(value, "ndim", 1) == 0:
         raise InvalidTypeError(f"{key} must be {what}; got {short_repr(value)}", key=key)
     items = list(itertools.islice(value, most + 1))
     if len(items) > most:
-        raise InvalidInputError(f"{key} holds more than {most} items; at most {most} are accepted", key=key)
+        raise InvalidInputError(f"{key} holds more than {most} {noun} (at most {most} {noun} are accepted)", key=key)
     return items
 
 
@@ -186,7 +187,7 @@ def check_integer(value, key, *, lo=None, hi=None, hint="") -> int:
     if (lo is not None and n < lo) or (hi is not None and n > hi):
         span = f"in [{lo}, {hi}]" if lo is not None and hi is not None else (
             f">= {lo}" if lo is not None else f"<= {hi}")
-        raise InvalidInputError(f"{key} must be {span}; got {n}{'; ' + hint if hint else ''}", key=key)
+        raise InvalidInputError(f"{key} must be {span}; got {short_repr(n)}{'; ' + hint if hint else ''}", key=key)
     return n
 
 

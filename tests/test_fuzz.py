@@ -11,10 +11,11 @@ Two properties, over scene dictionaries perturbed from a small valid scene:
 The examples are derandomized, so the test is reproducible and its runtime stable (about 30 s);
 set ``BIOGROWTH_FUZZ=explore`` to search afresh with many more examples.
 """
+import contextlib
 import copy
 import math
 import os
-import time
+import signal
 
 import numpy as np
 import pytest
@@ -40,6 +41,30 @@ BASE = {
     "run": {"end_time": T_ON + 0.05, "output_times": [0.5, T_ON, T_ON + 0.05], "steady_state": False,
             "rtol": 1e-4, "nodes_per_layer": 5},
 }
+
+class Hang(Exception):
+    """An example computed for longer than the watchdog allows."""
+
+
+@contextlib.contextmanager
+def watchdog(seconds=30):
+    """Fail what computes for ``seconds`` of CPU time: a hang (a busy machine's waiting is not counted,
+    so this is no timing test)."""
+    if not hasattr(signal, "ITIMER_PROF"):
+        yield
+        return
+
+    def hung(signum, frame):
+        raise Hang(f"no answer after {seconds} s of computing")
+
+    previous = signal.signal(signal.SIGPROF, hung)
+    signal.setitimer(signal.ITIMER_PROF, seconds)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_PROF, 0)
+        signal.signal(signal.SIGPROF, previous)
+
 
 settings.register_profile("ci", derandomize=True, database=None, deadline=None, print_blob=True,
                           suppress_health_check=list(HealthCheck))
@@ -169,26 +194,23 @@ def test_run_scene_finite_or_biogrowth_error(changes, nodes, steady):
     except bg.InvalidInputError as err:
         _one_line(err)
         return
-    start = time.perf_counter()
     try:
-        summary = run_scene(sc)
+        with watchdog(30):
+            summary = run_scene(sc)
     except bg.BiogrowthError as err:
         _one_line(err)
         if err.history is not None:
             for name in err.history.names():
                 assert np.all(np.isfinite(err.history[name])), f"non-finite {name} in the kept history"
         return
-    finally:
-        assert time.perf_counter() - start < 30, "a fuzz run took too long"
     _finite(summary)
     assert [row["t"] for row in summary["outputs"]] == BASE["run"]["output_times"]
 
 
 def test_fuzz_base_scene_runs():
     """The unperturbed base scene is valid and runs quickly (the fuzz starts from a good point)."""
-    start = time.perf_counter()
-    summary = run_scene(copy.deepcopy(BASE))
-    assert time.perf_counter() - start < 5
+    with watchdog(5):
+        summary = run_scene(copy.deepcopy(BASE))
     _finite(summary)
     assert summary["outputs"][-1]["g_inner"] > 1.0
 

@@ -14,7 +14,7 @@ from abc import ABC, abstractmethod
 
 import numpy as np
 
-from ..errors import InvalidInputError, short_repr, check_number
+from ..errors import InvalidInputError, check_number, plain, short_repr
 
 from .batch import Batchable
 
@@ -24,6 +24,7 @@ N_INVARIANTS = 9
 def check_fiber_angles(angles, key="fiber_angles") -> tuple[float, float]:
     """Two finite angles in [-90, 90] degrees (from the circumferential direction)."""
     rule = f"{key} must be two angles in [-90, 90] degrees (e.g. [29, -29])"
+    angles = plain(angles)
     if isinstance(angles, (str, bytes, dict)) or not hasattr(angles, "__len__") or len(angles) != 2:
         raise InvalidInputError(f"{rule}; got {short_repr(angles)}", key=key)
     out = tuple(check_number(a, key) for a in angles)
