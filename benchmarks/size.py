@@ -6,7 +6,7 @@
 The wall of media-hgo-kg0.001 (0.71-0.97 mm) is cut into equal contiguous layers of the paper's
 media, nodes_per_layer nodes each, and run over the scene's protocol to t = 20 on the default
 method (rtol 1e-6, no steady state). Each size runs in its own process (peak memory is
-per process: ``ru_maxrss``, which includes Python and its libraries, ~90 MB) with one BLAS
+per process: ``VmHWM``, which includes Python and its libraries, ~90 MB) with one BLAS
 thread; CPU time is the process's own (``time.process_time``), so a busy machine slows the
 wall time but not it. Sizes past ``MAX_NODES`` are refused; ``--beyond`` lifts the limit in the
 measuring process to run them too (that is how the limit was chosen).
@@ -26,6 +26,13 @@ import copy, json, resource, sys, time
 import biogrowth as bg
 from biogrowth import scene as sc, simulation
 
+def peak_kb():                                    # VmHWM: ru_maxrss would carry a forking parent's over exec
+    try:
+        return next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmHWM:"))
+    except OSError:
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+
+
 layers, nodes, beyond = int(sys.argv[1]), int(sys.argv[2]), sys.argv[3] == "1"
 if beyond:                                        # measure past the limit (how it was chosen)
     simulation.MAX_NODES = sc.MAX_NODES = 10 ** 6
@@ -42,7 +49,7 @@ sim = scene.simulation()
 sim.run(scene.run.end_time)
 print(json.dumps({"layers": layers, "nodes_per_layer": nodes, "nodes": layers * nodes, "steps": sim.steps,
                   "cpu_s": round(time.process_time() - cpu, 2), "wall_s": round(time.perf_counter() - wall, 2),
-                  "peak_mb": round(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024)}))
+                  "peak_mb": round(peak_kb() / 1024)}))
 """
 
 SIZES = ["1x12", "1x50", "1x100", "1x200", "2x200", "20x20", "4x100"]

@@ -10,6 +10,7 @@ import copy
 import json
 import subprocess
 import sys
+from pathlib import Path
 
 import pytest
 
@@ -46,17 +47,19 @@ def test_the_limit_itself_is_accepted():
 
 
 RUN_AT_THE_LIMIT = """
-import json, resource, sys
+import json, sys
 import biogrowth as bg
 summary = bg.run_scene(json.loads(sys.argv[1]))
-print(json.dumps({"g": summary["outputs"][-1]["g_inner"],
-                  "rss_mb": resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024}))
+# the peak of this process's own memory (ru_maxrss would carry the forking parent's over exec)
+peak = next(int(line.split()[1]) for line in open("/proc/self/status") if line.startswith("VmHWM:"))
+print(json.dumps({"g": summary["outputs"][-1]["g_inner"], "rss_mb": peak / 1024}))
 """
 
 
 def test_a_run_at_the_limit_stays_within_the_memory_the_docs_state():
     """docs/performance.md: 150 MB peak at 400 nodes, 90 of them Python and its libraries; 300 allowed here."""
-    pytest.importorskip("resource")
+    if not Path("/proc/self/status").exists():
+        pytest.skip("needs /proc (VmHWM)")
     scene = layered(2, MAX_NODES // 2)
     proc = subprocess.run([sys.executable, "-c", RUN_AT_THE_LIMIT, json.dumps(scene)], capture_output=True,
                           text=True, timeout=600)

@@ -204,7 +204,7 @@ def test_an_integer_beyond_any_finite_number_is_refused(tmp_path, digits):
 def test_a_large_but_finite_integer_is_a_number(tmp_path):
     big = "1" + "0" * 300                                  # 1e300: finite, then judged by the rule of its key
     refused(write(tmp_path, scene_text(**{"nodes_per_layer: 5": f"nodes_per_layer: {big}"})),
-            "run.nodes_per_layer must be in [3, 200]")
+            "run.nodes_per_layer must be in [3, 400]")
 
 
 def test_the_command_line_gives_one_line_and_exit_2_for_each(tmp_path):
