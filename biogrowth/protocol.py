@@ -130,8 +130,10 @@ class Protocol:
         unit = {"stretch": "", "force": " kPa mm^2", "closed_end": " kPa mm^2"}[self.mode]
         held = ("" if self.force_control_from is None
                 else f", then the wall force reached at t = {self.force_control_from:g} held")
+        feedback = ("" if not self._feedback_given else
+                    f", pressure feedback exponent {self.feedback_exponent:g} from t = {self.feedback_from}")
         return (f"Protocol(pressure {self.pressure.to_scene()} kPa, axial {self.mode} "
-                f"{self.axial.to_scene()}{unit}{held})")
+                f"{self.axial.to_scene()}{unit}{held}{feedback})")
 
     def to_scene(self) -> dict:
         key = {"stretch": "stretch", "force": "force", "closed_end": "closed_end_force"}[self.mode]

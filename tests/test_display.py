@@ -34,6 +34,8 @@ def test_reprs_are_summaries_not_arrays(two_layer):
         assert len(text) < 400 and "array(" not in text and " object at 0x" not in text, (what, text)
     assert "fig6-two-layers" in texts["scene"] and "media 0.71-0.97 mm hgo" in texts["scene"]
     assert "kPa" in texts["protocol"] and "5.36" in texts["protocol"] and "held" in texts["protocol"]
+    fed = bg.Protocol([[0, 0], [5, 5.36]], {"stretch": 1.0}, pressure_feedback={"exponent": 1.0, "from": 5.0})
+    assert "pressure feedback exponent 1 from t = 5" in repr(fed) and "feedback" not in texts["protocol"]
     assert f"t = 20, {sim.steps} steps" in texts["simulation"] and "2 layer(s)" in texts["simulation"]
     assert f"{len(h)} states, t from 0 to 20" in texts["history"] and "media, adventitia" in texts["history"]
     g = last["g"]
