@@ -391,7 +391,7 @@ class Collocation:
         """
         if self.variants > 1:                      # the variants without an equilibrium there are named
             system, t = self.system, self.t + h
-            system.model.solve_many(self.u[:, system.model.dof], system.loads([t]), system.growth,
+            system.model.solve_many(system.g_of(self.u), system.loads([t]), system.growth,
                                     (self.y[:, 0], self.y[:, -1]), tol=self.eq_tol, time=np.full(self.variants, t))
             raise SolverError(f"a batch of {self.variants} variants cannot be stepped beyond t = {self.t:g} "
                               f"(step {h:.1e}): {self.NO_CONVERGENCE}, although every variant has an equilibrium "

@@ -1,16 +1,19 @@
-"""The semi-discrete growth equation on one interval of constant parameters (MODEL.md §6-7).
+"""The semi-discrete growth equation on one interval of constant parameters (MODEL.md §6-7, §11).
 
-Weak form over the grown volume, with GLL quadrature weights ``w`` and ``omega = w dv/dR``::
+For each growth unknown ``k`` (one for isotropic growth, one per growing direction otherwise;
+:mod:`biogrowth.growth_kinematics`), weak form over the grown volume, with GLL quadrature weights
+``w`` and ``omega = w dv/dR``::
 
-    sum_j omega_j phi'_j(gdot_d) = sum_j [omega_j (M_j - M_h,j - dpsi/dg_j) - T_j],   j in dof d
-    T = D^T (w kappa_hat g^3 R e^{omega2-omega1} D g)        (gradient term, per layer)
+    sum_j omega_j phi'_k,j(gdot_d) = sum_j [omega_j (M_k,j - M_h,k,j - dpsi/dq_k,j) - T_k,j],   j in dof d
+    T_k = D^T (w kappa_hat_k J_g R e^{omega2-omega1} D q_k)        (gradient term, per layer)
 
-Its natural boundary condition is ``g_R = 0`` at ``R_i`` and ``R_o``; at an interface where both
-layers have ``kappa_hat > 0`` the nodes share one degree of freedom (``g`` continuous) and the
-flux is continuous weakly. Without the gradient term every node evolves on its own and the
-weights cancel: ``phi'(gdot) = M - M_h - dpsi/dg`` pointwise.
+Its natural boundary condition is ``dq_k/dR = 0`` at ``R_i`` and ``R_o``; at an interface where
+both layers have ``kappa_hat > 0`` the nodes share one degree of freedom (``q_k`` continuous) and
+the flux is continuous weakly. Without the gradient term every node evolves on its own and the
+weights cancel: ``phi'(gdot) = M - M_h - dpsi/dq`` pointwise.
 
-The state of the ODE is ``[u, q]``: the degrees of freedom ``u`` of ``g`` and four bookkeeping
+The state of the ODE is ``[u, q]``: the degrees of freedom ``u`` of the growth unknowns
+(component-major, :meth:`Model.growth_of`) and four bookkeeping
 integrals ``q = (external work, dissipation, work of B_g = -M_h, energy of supplied mass)``
 (MODEL.md §7), all per unit reference length. The Jacobian of ``du/dt`` is exact; the
 bookkeeping rows are left zero, as nothing depends on ``q``.
@@ -34,7 +37,7 @@ class Rates:
     """Rates at a batch of ``B`` states (:meth:`GrowthSystem.evaluate`; shapes below), or at one
     state after :meth:`take` (the same without the leading ``B``)."""
 
-    gdot: np.ndarray        # (B, N) per node
+    gdot: np.ndarray        # (B, m, N) per unknown and node
     udot: np.ndarray        # (B, n_dof) per degree of freedom
     sdot: np.ndarray        # (B,)
     lamdot: np.ndarray      # (B,)
@@ -79,9 +82,9 @@ def _inverse(A):
 class GrowthSystem:
     """``du/dt = f(u, t)`` for one interval, equilibrium ``h(u, y, t) = 0`` for ``y = (s[, lam])``.
 
-    ``growth`` are the layers' growth energies frozen on the interval, ``load_at(t)`` the
-    :class:`Loads` at ``t``, one per variant of the model (a :class:`Load` for one variant will do),
-    ``M_h`` the set point ``(V, N)``.
+    ``growth`` are the layers' growth energies frozen on the interval (bound to the model's growth
+    kinematics), ``load_at(t)`` the :class:`Loads` at ``t``, one per variant of the model (a
+    :class:`Load` for one variant will do), ``M_h`` the set point ``(V, m, N)``.
 
     :meth:`rates` eliminates the equilibrium by Newton at every call (the ODE that scipy's
     integrators see); :meth:`evaluate` gives the rates and the constraint with its derivatives
@@ -91,25 +94,27 @@ class GrowthSystem:
 
     def __init__(self, model: Model, growth, load_at, M_h, guess, tol=None):
         self.model, self.growth, self.load_at = model, growth, load_at
-        V, grid = model.variants, model.grid
-        self.M_h = np.asarray(M_h, dtype=float).reshape(V, grid.size)      # one set point per variant
+        V, grid, m = model.variants, model.grid, model.m
+        self.M_h = np.asarray(M_h, dtype=float).reshape(V, m, grid.size)      # one set point per variant
         self.guess = [float(guess[0]), float(guess[1])]
         self.tol = tol
         # first-order predictor of the equilibrium unknowns: y(u, t) ~ y0 + dy/du (u - u0) + dy/dt (t - t0)
         self._pred = None
         self._base = None          # (t, loads at t): the reference of :meth:`loads`
         self._layers = list(zip(model.artery, grid.slices, grid.D))
-        self._P = np.zeros((grid.size, model.n_dof))
+        self._nodal = model.dofs_per_component == grid.size    # every node its own dof: P is the identity
+        self._P = np.zeros((grid.size, model.dofs_per_component))
         self._P[np.arange(grid.size), model.dof] = 1.0
-        self._nodal = model.n_dof == grid.size    # every node its own dof: P is the identity
-        moduli = [law.quadratic_modulus for law in model.dissipation]
-        self._K = (np.concatenate([np.broadcast_to(np.reshape(k, (-1, 1)), (V, s.stop - s.start))
-                                   for k, s in zip(moduli, grid.slices)], axis=1)
-                   if all(k is not None for k in moduli) else None)      # (V, N)
+        self._P_all = np.kron(np.eye(m), self._P)               # all components: (m N, n_dof)
+        moduli = [law.quadratic_modulus for law in model.dissipation]      # (m, 1) or (m, V) per layer
+        self._K = (np.concatenate([np.broadcast_to(np.asarray(k).T[:, :, None], (V, m, s.stop - s.start))
+                                   for k, s in zip(moduli, grid.slices)], axis=-1)
+                   if all(k is not None for k in moduli) else None)      # (V, m, N)
 
     def to_dofs(self, a):
-        """Sum a nodal array ``(..., N)`` over the nodes of each degree of freedom: ``a @ P``."""
-        return a if self._nodal else a @ self._P
+        """Sum a nodal array ``(..., m, N)`` over the nodes of each degree of freedom: ``(..., n_dof)``."""
+        a = a if self._nodal else a @ self._P
+        return a.reshape(a.shape[:-2] + (-1,))
 
     def per_state(self, a, B):
         """A per-variant array ``(V, ...)`` repeated for a batch of ``B`` states (variant-major); with
@@ -119,7 +124,8 @@ class GrowthSystem:
 
     # -------------------------------------------------------------- helpers
     def g_of(self, u):
-        return u[..., self.model.dof]
+        """The growth unknowns at the nodes, ``(..., m, N)``."""
+        return self.model.growth_of(u)
 
     @staticmethod
     def unknowns(s, lam, mode):
@@ -157,68 +163,89 @@ class GrowthSystem:
         self.guess = [fl.s, fl.lam]
         return fl, load
 
-    def _gradient(self, g, jac):
-        """Gradient term ``T`` per node (batched), its Jacobian, and the gradient energy density (scalar
-        zeros when no layer has the term)."""
+    def _gradient(self, q, jac):
+        """Gradient term ``T`` per unknown and node (batched, ``(B, m, N)``), its Jacobian
+        ``(B, m, N, m, N)``, and the gradient energy density (scalar zeros when no layer has the term)."""
         m = self.model
         if not m.coupled:                          # no layer has kappa_hat > 0: no term
             return 0.0, 0.0, 0.0
-        B, N = g.shape
-        T, e_grad = np.zeros((B, N)), np.zeros((B, N))
-        dT = np.zeros((B, N, N)) if jac else None
+        B, n_q, N = q.shape
+        T, e_grad = np.zeros((B, n_q, N)), np.zeros((B, N))
+        dT = np.zeros((B, n_q, N, n_q, N)) if jac else None
+        b = m.growth_kinematics.log_derivatives(q)[0] if jac else None
         for layer, law, (_, s, D) in zip(m.artery, self.growth, self._layers):
-            if layer.growth_energy.kappa_hat == 0:
+            if not layer.growth_energy.has_gradient:
                 continue
-            kh = self.per_state(np.reshape(law.kappa_hat, (-1, 1)), B)      # (1, 1) or (B, 1)
-            gs = g[:, s]
+            kh = self.per_state(np.asarray(law.gradient_moduli).T[:, :, None], B)     # (1 or B, m, 1)
+            gs = q[:, :, s]
             gR = gs @ D.T
-            kappa = m.grid.w[s] * kh * gs ** 3 * m.flux_factor[s]
-            T[:, s] = (kappa * gR) @ D
-            e_grad[:, s] = 0.5 * kh * np.exp(-2 * m.omega1[s]) * gR ** 2
-            if jac:
-                dT[:, s, s] = np.einsum("ji,bj,jk->bik", D, kappa, D) + D.T * (3 * kappa / gs * gR)[:, None, :]
+            kappa = m.grid.w[s] * kh * m.growth_kinematics.volume_ratio(gs)[:, None] * m.flux_factor[s]
+            T[:, :, s] = (kappa * gR) @ D
+            e_grad[:, s] = (0.5 * kh * np.exp(-2 * m.omega1[s]) * gR ** 2).sum(axis=1)
+            if jac:                                # through D q_k, and through J_g in kappa (d ln J / dq_l = b_l)
+                idx = np.arange(n_q)
+                dT[:, idx, s, idx, s] += np.einsum("ji,bkj,jl->kbil", D, kappa, D)
+                dT[:, :, s, :, s] += np.einsum("ji,bkj,blj->bkilj", D, kappa * gR, b[:, :, s])
         return T, dT, e_grad
 
     def _invert(self, omega, B, gdot=None):
         """``udot`` with ``sum_{j in d} omega_j phi'_j(udot_d) = B_d`` (Newton; exact at once if quadratic).
 
         Batched: ``omega`` ``(B, N)``, ``B`` ``(B, n_dof)``; returns ``udot``, the tangent
-        ``sum omega phi''`` per dof and ``phi'`` per node. Given ``gdot``, just ``phi'(gdot)``.
+        ``sum omega phi''`` per dof -- ``(B, n_dof)`` for a diagonal quadratic ``phi``, else blocks
+        ``(B, n, m, m)`` coupling the unknowns of each of the ``n`` dofs -- and ``phi'`` per node
+        ``(B, m, N)``. Given ``gdot`` ``(B, m, N)``, just ``phi'(gdot)``.
         """
-        m, dof = self.model, self.model.dof
+        m = self.model
         n_states = omega.shape[0] if gdot is None else gdot.shape[0]
         per = n_states // m.variants
         K = None if self._K is None else self.per_state(self._K, n_states)
-        if K is not None:                           # phi = K/2 gdot^2: phi' is linear
+        if K is not None:                           # phi = sum K_k/2 gdot_k^2: phi' is linear
             if gdot is not None:
                 return K * gdot
-            Kd = self.to_dofs(omega * K)
+            Kd = self.to_dofs(omega[:, None] * K)
             x = B / Kd
-            return x, Kd, K * x[:, dof]
+            return x, Kd, K * m.growth_of(x)
         laws = [(expand(law, per * (s.stop - s.start)), s) for law, (_, s, _) in zip(m.dissipation, self._layers)]
-        if gdot is not None:
-            force = np.empty_like(gdot)
+        n_q = m.m
+
+        def per_layer(x, what):
+            """``what`` (force or stiffness) of every layer's law at nodal rates ``x`` ``(B, m, N)``."""
+            out = np.empty(x.shape[:2] + ((n_q,) if what == "stiffness" else ()) + x.shape[2:])
             for law, s in laws:
-                force[:, s] = law.force(gdot[:, s].ravel()).reshape(n_states, -1)
-            return force
-        stiff = np.empty_like(omega)
+                xs = x[:, :, s].transpose(1, 0, 2).reshape(n_q, -1)
+                v = getattr(law, what)(xs)
+                out[..., s] = np.moveaxis(v.reshape(v.shape[:-1] + (n_states, -1)), -2, 0)
+            return out
+
+        if gdot is not None:
+            return per_layer(gdot, "force")
 
         def assemble(x):
-            force = np.empty_like(omega)
-            for law, s in laws:
-                force[:, s] = law.force(x[:, dof[s]].ravel()).reshape(n_states, -1)
-                stiff[:, s] = law.stiffness(x[:, dof[s]].ravel()).reshape(n_states, -1)
-            return self.to_dofs(omega * force), self.to_dofs(omega * stiff), force
+            xn = m.growth_of(x)
+            force, stiff = per_layer(xn, "force"), per_layer(xn, "stiffness")
+            blocks = stiff * omega[:, None, None]
+            blocks = (blocks if self._nodal else blocks @ self._P)      # (B, m, m, n)
+            return self.to_dofs(omega[:, None] * force), np.moveaxis(blocks, -1, 1), force
 
         x = np.zeros_like(B)
         for _ in range(60):
             res, Kd, force = assemble(x)
-            dx = (res - B) / Kd
+            dx = self.solve_tangent(Kd, res - B)
             x = x - dx
             if np.max(np.abs(dx) - 1e-15 * (1 + np.abs(x))) <= 0:
                 break
         res, Kd, force = assemble(x)
         return x, Kd, force
+
+    def solve_tangent(self, Kd, X):
+        """``Kd^-1 X`` for the dissipation tangent of :meth:`_invert` and ``X`` ``(B, n_dof, ...)``."""
+        if Kd.ndim == 2:                            # diagonal
+            return X / Kd.reshape(Kd.shape + (1,) * (X.ndim - 2))
+        B, n = Kd.shape[:2]
+        Xb = X.reshape((B, self.model.m, n) + X.shape[2:])
+        out = np.einsum("bdkl,bld...->bkd...", np.linalg.inv(Kd), Xb)
+        return out.reshape(X.shape)
 
     # -------------------------------------------------------------- the ODE
     def rates(self, u, t, jac=False) -> Rates:
@@ -240,16 +267,16 @@ class GrowthSystem:
         m = self.model
         loads = self.loads(times) if loads is None else loads
         stretch = loads.mode == "stretch"
-        g = U[:, m.dof]
+        q = m.growth_of(U)
         if fields is None:
             lam = loads.value if stretch else Y[:, 1]
-            fl = m.fields(g, Y[:, 0], lam, self.growth, "g" if jac else "y")
+            fl = m.fields(q, Y[:, 0], lam, self.growth, "g" if jac else "y")
         else:
             fl = _batch(fields)
         omega = m.grid.w * fl.dvdR
-        F = fl.force - self.per_state(self.M_h, len(g))
-        T, dT, _ = self._gradient(g, jac)
-        udot, Kd, phi1 = self._invert(omega, self.to_dofs(omega * F - T))
+        F = fl.force - self.per_state(self.M_h, len(q))
+        T, dT, _ = self._gradient(q, jac)
+        udot, Kd, phi1 = self._invert(omega, self.to_dofs(omega[:, None] * F - T))
         if not np.isfinite(udot).all():
             t = float(np.asarray(times)[0])
             raise SolverError(f"the growth rate is not finite at t = {t:g} (a law gave NaN/inf, or the driving "
@@ -258,16 +285,21 @@ class GrowthSystem:
         ny = h.shape[1]
         F_y = fl.F_y[:, :ny]
         # d udot / d y at fixed u (the dissipation tangent Kd is that of phi')
-        udot_y = np.swapaxes(self.to_dofs(omega[:, None, :] * F_y), 1, 2) / Kd[:, :, None]
-        out = Rates(gdot=udot[:, m.dof], udot=udot, sdot=None, lamdot=None, book=None, energy=None, fields=fl,
+        udot_y = self.solve_tangent(Kd, np.swapaxes(self.to_dofs(omega[:, None, None] * F_y), 1, 2))
+        out = Rates(gdot=m.growth_of(udot), udot=udot, sdot=None, lamdot=None, book=None, energy=None, fields=fl,
                     h=h, h_scale=scale, h_y=h_y, h_u=self.to_dofs(h_g), h_t=h_t, udot_y=udot_y)
         if jac:
-            dydg = -np.einsum("bij,bjn->bin", _inverse(h_y), h_g)
-            dFdg = fl.F_g + np.einsum("bkn,bkj->bnj", F_y, dydg)
-            A = omega[:, :, None] * dFdg - dT
-            diag = np.arange(g.shape[1])
-            A[:, diag, diag] += 3.0 * omega / g * (F - phi1)
-            out.jac = (A if self._nodal else self._P.T @ A @ self._P) / Kd[:, :, None]
+            B, n = q.shape[0], q.shape[1] * q.shape[2]
+            dydg = -(_inverse(h_y) @ h_g.reshape(B, ny, n))                  # (B, ny, m N)
+            A = fl.F_g.reshape(B, n, n) + np.swapaxes(F_y.reshape(B, ny, n), 1, 2) @ dydg
+            A *= np.tile(omega, q.shape[1])[:, :, None]
+            if m.coupled:
+                A -= dT.reshape(B, n, n)
+            # omega = w dv/dR grows with J_g: d omega / dq_l = omega b_l (b_l = d ln J_g / dq_l), on the diagonal in R
+            b = m.growth_kinematics.log_derivatives(q)[0]
+            np.einsum("bkili->bkli", A.reshape(q.shape + q.shape[1:]))[...] += (
+                omega[:, None, None] * b[:, None] * (F - phi1)[:, :, None])
+            out.jac = self.solve_tangent(Kd, A if self._nodal else self._P_all.T @ A @ self._P_all)
         if complete:
             self.complete(out, loads, phi1)
         return out
@@ -275,22 +307,24 @@ class GrowthSystem:
     def complete(self, r: Rates, loads: Loads, phi1=None):
         """Fill the rates of ``y`` that keep ``h = 0``, the bookkeeping rates and the stored energy of ``r``."""
         m, fl = self.model, r.fields
-        g, gdot = fl.g, r.gdot
-        if phi1 is None:
-            phi1 = self._invert(m.grid.w * fl.dvdR, None, gdot)
+        q, gdot = fl.g, r.gdot
         omega = m.grid.w * fl.dvdR
+        if phi1 is None:
+            phi1 = self._invert(omega, None, gdot)
         ydot = -_matvec(_inverse(r.h_y), _matvec(r.h_u, r.udot) + r.h_t)
         r.sdot = ydot[:, 0]
         r.lamdot = loads.rate if loads.mode == "stretch" else ydot[:, 1]
-        W = fl.local.W + self._gradient(g, False)[2]
-        # dissipation, configurational work, energy of the supplied mass, stored energy: Int (...) dv
-        density = np.stack([phi1 * gdot, -self.per_state(self.M_h, len(g)) * gdot, 3.0 * gdot / g * W, W])
-        rates = TWO_PI * np.einsum("bn,kbn->bk", omega, density)
-        r.book = np.empty((len(g), N_BOOK))
+        W = fl.local.W + self._gradient(q, False)[2]
+        # dissipation, configurational work, energy of the supplied mass (mass supply S_m = sum_k gdot_k
+        # d ln J_g / dq_k = sum_a gdot_a / g_a, MODEL.md §4, §11), summed over the unknowns: Int (...) dv
+        supply = m.growth_kinematics.log_derivatives(q)[0] * W[:, None]
+        density = np.stack([phi1 * gdot, -self.per_state(self.M_h, len(q)) * gdot, supply * gdot])
+        rates = TWO_PI * np.einsum("bn,kbmn->bk", omega, density)
+        r.book = np.empty((len(q), N_BOOK))
         # external work: 2 pi r_i lam p_i dr_i/dt + N dlam/dt with the applied p_i (MODEL.md §7, §13)
         r.book[:, 0] = np.pi * fl.lam * loads.applied(fl.s)[0] * r.sdot + fl.N * r.lamdot
-        r.book[:, 1:] = rates[:, :3]
-        r.energy = rates[:, 3]
+        r.book[:, 1:] = rates
+        r.energy = TWO_PI * np.einsum("bn,bn->b", omega, W)
         return r
 
     def fun(self, t, y):

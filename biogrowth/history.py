@@ -32,10 +32,35 @@ QUANTITIES = {
     "sigma_tz": ("kPa", "shear Cauchy stress"),
     "p": ("kPa", "Lagrange multiplier of incompressibility"),
     "M": ("kPa", "growth driving force"),
+    # anisotropic growth F_g = diag(g_r, g_t, g_z) (MODEL.md §11); "g" is then J_g^(1/3)
+    **{f"g_{a}": ("-", f"growth factor g_{a} at the nodes") for a in "rtz"},
+    **{f"gdot_{a}": ("1/time", f"growth rate of g_{a} at the nodes") for a in "rtz"},
+    **{f"M_{a}": ("kPa", f"growth driving force of g_{a}, sigma_{a}{a} / g_{a}") for a in "rtz"},
 }
-SCALARS = [k for k in QUANTITIES if k not in ("g", "gdot", "r", "sigma_rr", "sigma_tt", "sigma_zz",
-                                                 "sigma_tz", "p", "M")]
-FIELDS = [k for k in QUANTITIES if k not in SCALARS]
+SCALARS = [k for k in QUANTITIES if k in ("t", "p_i", "r_i", "r_o", "lam", "N", "thickness", "energy",
+                                             "external_work", "dissipation", "configurational_work",
+                                             "mass_supply_energy")]
+#: the fields of a run with isotropic growth (Part I)
+FIELDS = ["g", "gdot", "r", "sigma_rr", "sigma_tt", "sigma_zz", "sigma_tz", "p", "M"]
+#: a field and its rate, for dense output
+RATES = {"g": "gdot", **{f"g_{a}": f"gdot_{a}" for a in "rtz"}}
+
+
+def growth_fields(kinematics) -> list[str]:
+    """The fields a run records under ``kinematics``: Part I's, or with anisotropic growth (MODEL.md §11)
+    ``g`` = ``J_g^(1/3)`` and its rate, ``g_a``, their rates and ``M_a`` per direction instead of ``M``."""
+    if kinematics.isotropic:
+        return list(FIELDS)
+    return ([k for k in FIELDS if k != "M"] + [f"g_{a}" for a in "rtz"] + [f"gdot_{a}" for a in "rtz"]
+            + [f"M_{a}" for a in "rtz"])
+
+
+def growth_unknowns(values, kinematics) -> np.ndarray:
+    """The growth unknowns ``(m, N)`` of a recorded state's ``values`` under ``kinematics`` (the inverse of
+    what :func:`growth_fields` records: ``g``, or the growing directions' ``g_a``)."""
+    if kinematics.isotropic:
+        return np.asarray(values["g"], dtype=float)[None]
+    return np.stack([np.asarray(values[f"g_{a}"], dtype=float) for a in kinematics.components])
 
 
 def lagrange(nodes, x):
@@ -85,9 +110,11 @@ class History:
     its collocation polynomial (the polynomial through the step's start and its stages).
     """
 
-    def __init__(self, R, layers, slices, meta=None, model=None, variant=0):
+    def __init__(self, R, layers, slices, meta=None, model=None, variant=0, fields=None):
         self.model, self.variant = model, int(variant)      # as for State (None once loaded from a file)
         self.R = np.asarray(R, dtype=float)
+        #: the recorded quantities, scalars first (:data:`SCALARS`, then the fields of the run's growth kinematics)
+        self.quantities = SCALARS + list(FIELDS if fields is None else fields)
         self.R.setflags(write=False)
         self.layers = list(layers)
         self.slices = [slice(int(s.start), int(s.stop)) for s in slices]
@@ -122,7 +149,7 @@ class History:
             raise InvalidKeyError(f"no quantity {short_repr(name)}: quantities are named by strings, such as 'g'")
         key = (name, len(entries), entries[-1][0].t if entries else None)
         if key not in self._cache:
-            if name in QUANTITIES:
+            if name in self.quantities:
                 a = np.array([e[0].values[name] for e in entries], dtype=float)
             elif name.startswith("thickness:") and name[10:] in self.layers:
                 a = np.array([e[0].layer_thickness[name[10:]] for e in entries], dtype=float)
@@ -134,7 +161,7 @@ class History:
                 from .residual import opening_angle
                 a = np.array(opening_angle(self), dtype=float)
             else:
-                raise InvalidKeyError(f"no quantity {short_repr(name)}; known: {sorted(QUANTITIES)}, "
+                raise InvalidKeyError(f"no quantity {short_repr(name)}; known: {sorted(self.quantities)}, "
                                f"{['thickness:' + n for n in self.layers]} and 'opening_angle' (computed on request)")
             a.setflags(write=False)
             self._cache = {k: v for k, v in self._cache.items() if k[1:] == key[1:]}
@@ -146,7 +173,7 @@ class History:
         return self["t"]
 
     def names(self):
-        return list(QUANTITIES) + ["thickness:" + n for n in self.layers]
+        return list(self.quantities) + ["thickness:" + n for n in self.layers]
 
     def state(self, k) -> State:
         """The ``k``-th state (negative from the end, as for a list)."""
@@ -157,7 +184,7 @@ class History:
         """``name`` at time ``t`` by interpolation within the segment containing ``t``.
 
         Within a collocation step: the polynomial through the step's start and its stages. Else
-        ``g`` uses the recorded ``gdot`` (cubic Hermite); other quantities, and ``g`` next to a
+        ``g`` (and ``g_a``) uses the recorded ``gdot`` (cubic Hermite); other quantities, and ``g`` next to a
         restart (where ``gdot`` may jump), a cubic through neighbouring states of the same
         segment. Scalars come back as floats, fields as arrays.
         """
@@ -177,16 +204,17 @@ class History:
             idx = np.flatnonzero(steps == steps[k + 1])
             # the step starts at the state before its stages; in the first step of a segment that
             # state ends the previous one, and only g (the state itself) is continuous there
-            if name == "g" or seg[idx[0] - 1] == seg[idx[0]] or len(idx) == 1:
+            if name in RATES or seg[idx[0] - 1] == seg[idx[0]] or len(idx) == 1:
                 idx = np.concatenate([[idx[0] - 1], idx])
             out = lagrange(times[idx], [t])[0] @ values[idx].reshape(len(idx), -1)
             return float(out[0]) if values.ndim == 1 else out.reshape(values.shape[1:])
         # the state at a restart ends one segment and starts the next: rates may jump there
         boundary = seg[k] != seg[k + 1]
-        if name == "g" and not boundary:
+        if name in RATES and not boundary:
             h = times[k + 1] - times[k]
             x = (t - times[k]) / h
-            g0, g1, d0, d1 = values[k], values[k + 1], self["gdot"][k] * h, self["gdot"][k + 1] * h
+            rate = self[RATES[name]]
+            g0, g1, d0, d1 = values[k], values[k + 1], rate[k] * h, rate[k + 1] * h
             return ((2 * x ** 3 - 3 * x ** 2 + 1) * g0 + (x ** 3 - 2 * x ** 2 + x) * d0
                     + (-2 * x ** 3 + 3 * x ** 2) * g1 + (x ** 3 - x ** 2) * d1)
         same = seg[k + 1]
@@ -247,13 +275,13 @@ class History:
     # ---------------------------------------------------------------- files
     def save(self, path):
         """Write a lossless ``.npz`` (arrays plus JSON metadata)."""
-        arrays = {k: self[k] for k in QUANTITIES}
+        arrays = {k: self[k] for k in self.quantities}
         arrays.update({"thickness:" + n: self["thickness:" + n] for n in self.layers})
         arrays["segment"] = self["segment"]
         arrays["step"] = self["step"]
         arrays["R"] = self.R
         header = {"layers": self.layers, "slices": [[s.start, s.stop] for s in self.slices],
-                  "meta": self.meta}
+                  "meta": self.meta, "fields": [k for k in self.quantities if k not in SCALARS]}
         arrays["header"] = np.array(json.dumps(header))
         with open(path, "wb") as fh:
             np.savez(fh, **arrays)
@@ -278,8 +306,11 @@ class History:
             layers, slices, meta = header["layers"], header["slices"], header["meta"]
             if not (isinstance(layers, list) and isinstance(meta, dict) and len(slices) == len(layers)):
                 raise ValueError("its header does not describe the layers")
-            h = cls(data["R"], layers, [slice(int(a), int(b)) for a, b in slices], meta)
-            columns = {k: np.array(data[k]) for k in QUANTITIES}
+            fields = header.get("fields")
+            if fields is not None and not (isinstance(fields, list) and set(fields) <= set(QUANTITIES)):
+                raise ValueError("its header names fields that are not recorded quantities")
+            h = cls(data["R"], layers, [slice(int(a), int(b)) for a, b in slices], meta, fields=fields)
+            columns = {k: np.array(data[k]) for k in h.quantities}
             thick = {n: np.array(data["thickness:" + n]) for n in h.layers}
             segments = np.array(data["segment"])
             steps = np.array(data["step"]) if "step" in data else np.full(len(segments), -1)
@@ -290,7 +321,7 @@ class History:
             if bad:
                 raise ValueError(f"{bad[0]} has shape {arrays[bad[0]].shape}, not {shapes.get(bad[0], (count,))}")
             h._entries = [(State({k: (float(columns[k][i]) if columns[k].ndim == 1 else columns[k][i])
-                                  for k in QUANTITIES}, {n: float(thick[n][i]) for n in h.layers}),
+                                  for k in h.quantities}, {n: float(thick[n][i]) for n in h.layers}),
                            int(seg), int(step)) for i, (seg, step) in enumerate(zip(segments, steps))]
         return h
 
@@ -298,9 +329,10 @@ class History:
         """One row per state: the scalars, per-layer thickness, and ``g``, ``sigma_tt`` at the ends;
         each header ``name [unit]``."""
         cols = SCALARS + ["thickness:" + n for n in self.layers]
-        header = cols + ["g_inner", "g_outer", "hoop_inner", "hoop_outer"]
-        data = np.column_stack([self[c] for c in cols] + [
-            self["g"][:, 0], self["g"][:, -1], self["sigma_tt"][:, 0], self["sigma_tt"][:, -1]])
+        ends = ["g"] + [f"g_{a}" for a in "rtz" if f"g_{a}" in self.quantities]
+        header = cols + [f"{k}_{side}" for k in ends for side in ("inner", "outer")] + ["hoop_inner", "hoop_outer"]
+        data = np.column_stack([self[c] for c in cols] + [self[k][:, j] for k in ends for j in (0, -1)] + [
+            self["sigma_tt"][:, 0], self["sigma_tt"][:, -1]])
         from .export import with_unit
         np.savetxt(path, data, delimiter=",", header=",".join(with_unit(c) for c in header), comments="",
                    fmt="%.17g")

@@ -1,8 +1,8 @@
 """Kinematics of the grown, inflated and extended tube (MODEL.md §2-3).
 
-Elastic principal stretches in orthonormal frames (MODEL.md §2)::
+Elastic principal stretches in orthonormal frames (MODEL.md §2; §11 for ``F_g = diag(g_r, g_t, g_z)``)::
 
-    l_r = R g^2 e^{omega2} / (lam r),   l_t = r / (R g e^{omega2}),   l_z = lam / g
+    l_r = R g_t g_z e^{omega2} / (lam r),   l_t = r / (R g_t e^{omega2}),   l_z = lam / g_z
 
 Everything here works with logarithmic stretches ``e = (e_r, e_t, e_z) = ln(l_r, l_t, l_z)``.
 The invariants of ``C_e = diag(c_r, c_t, c_z)``, ``c_a = exp(2 e_a)`` (MODEL.md §3), are linear
@@ -23,11 +23,12 @@ MONOMIALS = np.array([
 ], dtype=float)
 
 
-def log_stretches(R, r, lam, g, omega2):
-    """``(e_r, e_t, e_z)`` of MODEL.md §2, shape ``(..., 3, n)``; ``e_r = -e_t - e_z`` (``J = 1``)."""
-    e = np.empty(np.shape(g)[:-1] + (3, np.shape(g)[-1]))
-    e[..., 1, :] = np.log(r / (R * g)) - omega2
-    e[..., 2, :] = np.log(lam / g)
+def log_stretches(R, r, lam, g_t, g_z, omega2):
+    """``(e_r, e_t, e_z)`` of MODEL.md §2/§11, shape ``(..., 3, n)``; ``e_r = -e_t - e_z`` (``J = 1``).
+    Isotropic growth: ``g_t = g_z = g``."""
+    e = np.empty(np.shape(r)[:-1] + (3, np.shape(r)[-1]))
+    e[..., 1, :] = np.log(r / (R * g_t)) - omega2
+    e[..., 2, :] = np.log(lam / g_z)
     e[..., 0, :] = -e[..., 1, :] - e[..., 2, :]
     return e
 
@@ -128,9 +129,10 @@ class CylindricalInvariants:
         return 2.0 * np.exp(e[1] + e[2]) * np.einsum("in,in->n", W_i, dI)
 
 
-def dI_dg_fixed_F(G, g):
-    """``dI_i/dg`` at fixed deformation (the paper's frak I_i): every ``e_a`` falls by ``dg/g``."""
-    return -G.sum(axis=1) / g
+def dI_dg_fixed_F(G, g, direction=None):
+    """``dI_i/dg`` at fixed deformation (the paper's frak I_i): every ``e_a`` falls by ``dg/g``; with a
+    ``direction`` (0, 1, 2 for r, t, z) ``dI_i/dg_a``: only ``e_a`` falls, by ``dg_a/g_a`` (MODEL.md §11)."""
+    return -(G.sum(axis=1) if direction is None else G[:, direction]) / g
 
 
 def principal_stress(W_i, G):

@@ -1,8 +1,9 @@
-"""Equilibrium of the grown tube and the growth driving force (MODEL.md §2, §4-6).
+"""Equilibrium of the grown tube and the growth driving forces (MODEL.md §2, §4-6, §11).
 
-Given the growth field ``g`` at the nodes, the unknowns are ``s = r_i^2`` and, under force
-control, ``lam``. With ``dv/dR = R g^3 e^{omega1+omega2}`` (per radian, per unit length) and
-``V(R) = Int_{R_i}^R dv``:
+Given the growth unknowns ``q`` at the nodes (:mod:`biogrowth.growth_kinematics`: one per node for
+isotropic growth, one per growing direction for ``F_g = diag(g_r, g_t, g_z)``), the unknowns are
+``s = r_i^2`` and, under force control, ``lam``. With ``dv/dR = R J_g e^{omega1+omega2}`` (per
+radian, per unit length; ``J_g = g^3`` when isotropic) and ``V(R) = Int_{R_i}^R dv``:
 
 * radius (MODEL.md §2): ``r^2 = s + 2 V / lam``;
 * radial equilibrium (§5): ``p_i = Int (sigma_bar_tt - sigma_bar_rr) (r_R/r) dR`` with
@@ -11,7 +12,10 @@ control, ``lam``. With ``dv/dR = R g^3 e^{omega1+omega2}`` (per radian, per unit
   parts as ``N = pi r_i^2 p_i + (2 pi/lam) Int (tau_z - tau_t/2) dv`` with
   ``tau_t = sigma_bar_tt - sigma_bar_rr``, ``tau_z = sigma_bar_zz - sigma_bar_rr``: the form that
   is exactly ``dE/dlam`` of the discrete energy;
-* driving force (§6) ``M = -sum_i W_i dI_i/dg|_F - 3 p / g`` with ``p = sigma_bar_rr - sigma_rr``.
+* driving forces (§6, §11) ``M_a = -sum_i W_i dI_i/dg_a|_F - p / g_a = (sigma_bar_aa - p) / g_a`` per
+  direction (at fixed ``F`` only ``l_a`` depends on ``g_a``, ``dI_i/dg_a = -(dI_i/de_a) / g_a``), with
+  ``p = sigma_bar_rr - sigma_rr``, projected on the unknowns by the growth kinematics (isotropic:
+  ``M = sum_a M_a = -sum_i W_i dI_i/dg|_F - 3 p / g``).
 
 ``sigma_rr = Q f - w.f`` (collocation) meets both traction conditions exactly. With it ``M`` is
 the variational derivative of the discrete energy up to the (exponentially small) quadrature
@@ -21,8 +25,10 @@ the walls (g(R_i) error 2e-7 against 1e-9 at 8 nodes, 5e-9 against 2e-14 at 12),
 
 Every derivative the Newton solves and the growth Jacobian need is computed here exactly, by
 the chain rule from the laws' ``W_i``, ``W_ij`` (vectorised over nodes; loops run over layers).
-For the Jacobian the local part of ``M`` is differentiated in the equivalent form
-``(tau_t + tau_z)/g + 3 sigma_rr/g`` (the identity ``-sum W_i dI_i/dg = tr(sigma_bar)/g``).
+For the Jacobian the growth force of unknown ``k`` is written ``F_k = a_tk tau_t + a_zk tau_z
++ b_k sigma_rr - dpsi/dq_k`` with ``a_tk = d ln g_t/dq_k``, ``a_zk = d ln g_z/dq_k``,
+``b_k = d ln J_g/dq_k`` (``M_a = (tau_a + sigma_rr)/g_a``, ``tau_r = 0``); the kinematics supplies
+these coefficients and their derivatives, so one set of formulas serves every kinematics.
 """
 from __future__ import annotations
 
@@ -34,8 +40,8 @@ import numpy as np
 from .artery import Artery
 from .constitutive import expand, stack
 from .errors import InvalidInputError, NoEquilibriumError, SolverError
-from .kinematics import (CylindricalInvariants, dI_dg_fixed_F, log_stretches, principal_stress,
-                         stress_hessian)
+from .growth_kinematics import growth_kinematics
+from .kinematics import CylindricalInvariants, log_stretches, principal_stress, stress_hessian
 from .protocol import Load
 from .radial import RadialGrid
 
@@ -134,22 +140,21 @@ def _batch(obj):
 
 @dataclass
 class Local:
-    """Constitutive response at every node for given log stretches and ``g``.
+    """Constitutive response at every node for given log stretches and growth unknowns ``q``.
 
     Batched (the batch axis first: ``W`` is ``(B, N)``, ``sig`` ``(B, 3, N)``) or, after
-    :meth:`take`, one state (``W`` ``(N,)``, ``sig`` ``(3, N)``).
+    :meth:`take`, one state (``W`` ``(N,)``, ``sig`` ``(3, N)``); ``m`` unknowns per node.
     """
 
     W: np.ndarray          # W_e + psi (local energy per grown volume)
     sig: np.ndarray        # (3, N) sigma_bar_aa
-    M_el: np.ndarray       # -sum_i W_i dI_i/dg|_F
-    psi_g: np.ndarray      # dpsi/dg
+    psi_g: np.ndarray      # (m, N) dpsi/dq_k
     Wi: np.ndarray         # (9, N) W_i of elastic plus growth energy
     tau: np.ndarray = None       # (2, N) (tau_t, tau_z)
     dtau: np.ndarray = None      # (2, 2, N) d tau_a / d e_b (reduced)
-    tau_g: np.ndarray = None     # (2, N) explicit g-derivative of tau
-    psi_ge: np.ndarray = None    # (2, N) reduced e-derivative of dpsi/dg
-    psi_gg: np.ndarray = None    # d2psi/dg2
+    tau_g: np.ndarray = None     # (m, 2, N) explicit q-derivative of tau
+    psi_ge: np.ndarray = None    # (m, 2, N) reduced e-derivative of dpsi/dq_k
+    psi_gg: np.ndarray = None    # (m, m, N) d2psi/dq_k dq_l
 
     def take(self, k) -> Local:
         return _take(self, k)
@@ -157,13 +162,14 @@ class Local:
 
 @dataclass
 class Fields:
-    """Everything at one equilibrium candidate ``(g, s, lam)``; derivatives where asked for.
+    """Everything at one equilibrium candidate ``(q, s, lam)``; derivatives where asked for.
 
-    Shapes are those of one state; a batch of ``B`` states carries a leading axis ``B`` on
-    every array (scalars become ``(B,)``) and :meth:`take` returns one of them.
+    Shapes are those of one state (``m`` growth unknowns per node); a batch of ``B`` states
+    carries a leading axis ``B`` on every array (scalars become ``(B,)``) and :meth:`take`
+    returns one of them.
     """
 
-    g: np.ndarray
+    g: np.ndarray            # (m, N) the growth unknowns q
     s: float
     lam: float
     r: np.ndarray
@@ -174,13 +180,14 @@ class Fields:
     N: float                 # wall axial force
     sigma_rr: np.ndarray     # radial stress (exact boundary tractions)
     p: np.ndarray            # Lagrange multiplier field, sigma_bar_rr - sigma_rr
-    M: np.ndarray            # driving force (MODEL.md §6)
-    force: np.ndarray        # growth force M - dpsi/dg (before M_h and the gradient term)
-    # derivatives with respect to (s, lam): shape (2,) or (2, N)
+    M_a: np.ndarray          # (3, N) driving force per direction, sigma_aa / g_a (MODEL.md §11)
+    M: np.ndarray            # (m, N) driving force per unknown (MODEL.md §6; isotropic: sum_a M_a)
+    force: np.ndarray        # (m, N) growth force M - dpsi/dq (before M_h and the gradient term)
+    # derivatives with respect to y = (s, lam): shape (2,), or (2, m, N) for the force
     P_y: np.ndarray = None
     N_y: np.ndarray = None
     F_y: np.ndarray = None
-    # derivatives with respect to g: vectors (N,) and the matrix dF/dg (N, N), at fixed (s, lam)
+    # derivatives with respect to q at fixed (s, lam): (m, N) for P and N, dF_k(R_i)/dq_l(R_j) (m, N, m, N)
     P_g: np.ndarray = None
     N_g: np.ndarray = None
     F_g: np.ndarray = None
@@ -217,11 +224,33 @@ def _same_shape(arteries):
                         key=f"layers.{i}.{what}")
 
 
+def bind_growth_laws(artery, kinematics):
+    """The layers' growth energies and dissipation potentials bound to the growth kinematics (two lists);
+    a parameter that does not fit it (per direction under isotropic growth, a growing direction without a
+    value) is an :class:`InvalidInputError` naming its scene key (``layers.0.growth_energy.kappa_g``)."""
+    out = ([], [])
+    for i, layer in enumerate(artery):
+        for kind, laws in zip(("growth_energy", "dissipation"), out):
+            try:
+                laws.append(getattr(layer, kind).for_growth(kinematics))
+            except InvalidInputError as err:
+                key = f"layers.{i}.{kind}.{err.key}" if err.key else f"layers.{i}.{kind}"
+                raise InvalidInputError(f"layers.{i}.{kind}.{err}" if err.key and str(err).startswith(err.key)
+                                        else f"{key}: {err}", key=key) from None
+    return out
+
+
 class Model:
     """An :class:`Artery` on a :class:`RadialGrid`: node arrays and the equilibrium maps.
 
     :meth:`fields` and :meth:`local` are vectorised over nodes and over a batch of states
-    (``g`` of shape ``(B, N)``): one call serves all stages of a time step, or all output times.
+    (``q`` of shape ``(B, m, N)``): one call serves all stages of a time step, or all output times.
+
+    ``directions`` chooses the growth kinematics (:func:`~biogrowth.growth_kinematics.growth_kinematics`:
+    None for isotropic growth, MODEL.md §2; the growing directions for §11); the layers' growth
+    energies and dissipation potentials are bound to it. The growth unknowns of a state are
+    ``u`` ``(n_dof,)``, component-major (``m`` blocks of ``dofs_per_component``), and
+    :meth:`growth_of` maps them to the nodes.
 
     ``artery`` may be a list of arteries of one shape (same layers, radii and eigenstrains; laws
     that differ only in their ``batch_parameters``): the *variants* of a parameter study. A batch
@@ -229,18 +258,23 @@ class Model:
     is evaluated with its own variant's parameters (:mod:`biogrowth.constitutive.batch`).
     """
 
-    def __init__(self, artery, nodes_per_layer):
+    def __init__(self, artery, nodes_per_layer, directions=None):
         arteries = [artery] if isinstance(artery, Artery) else list(artery)
         _same_shape(arteries)
         artery = arteries[0]
         if np.ndim(nodes_per_layer) == 0:
             nodes_per_layer = [int(nodes_per_layer)] * len(artery)
         self.artery, self.arteries, self.variants = artery, arteries, len(arteries)
+        self.growth_kinematics = kin = growth_kinematics(directions)
+        # the laws bound to the growth kinematics (per variant, per layer)
+        bound = [bind_growth_laws(a, kin) for a in arteries]
+        self._growth = [growth for growth, _ in bound]
+        bound_dissipation = [dissipation for _, dissipation in bound]
         # the laws of every variant, stacked (the artery's own laws when there is one variant)
         self.elastic = [stack(a.layers[i].elastic for a in arteries) for i in range(len(artery))]
-        self.dissipation = [stack(a.layers[i].dissipation for a in arteries) for i in range(len(artery))]
+        self.dissipation = [stack(d[i] for d in bound_dissipation) for i in range(len(artery))]
         for i in range(len(artery)):               # growth laws are stacked per interval; check them now
-            stack(a.layers[i].growth_energy for a in arteries)
+            stack(laws[i] for laws in self._growth)
         self.nodes_per_layer = [int(n) for n in nodes_per_layer]
         self.grid = RadialGrid.build(artery.radii, self.nodes_per_layer)
         R = self.grid.R
@@ -257,54 +291,66 @@ class Model:
         self.sheared = [kin.has_shear and not (kin.mirror and layer.elastic.families_alike
                                                and not layer.growth_energy.depends_on_invariants)
                         for kin, layer in zip(self.kinematics, artery)]
-        # degrees of freedom of g: interface nodes share one when both sides have kappa_hat > 0
+        # degrees of freedom of each growth component: interface nodes share one when both sides
+        # have the gradient term (kappa_hat > 0; MODEL.md §6, §11)
         dof, next_dof = np.empty(self.grid.size, dtype=int), 0
         for k, (layer, s) in enumerate(zip(artery, self.grid.slices)):
             n = s.stop - s.start
-            shared = k > 0 and layer.growth_energy.kappa_hat > 0 and artery.layers[k - 1].growth_energy.kappa_hat > 0
+            shared = k > 0 and layer.growth_energy.has_gradient and artery.layers[k - 1].growth_energy.has_gradient
             first = next_dof - 1 if shared else next_dof
             dof[s] = np.arange(first, first + n)
             next_dof = first + n
         self.dof = dof
-        self.n_dof = next_dof
-        self.coupled = any(layer.growth_energy.kappa_hat > 0 for layer in artery)
+        self.dofs_per_component = next_dof
+        self._nodal = next_dof == self.grid.size             # every node its own degree of freedom
+        self.m = kin.m
+        self.n_dof = kin.m * next_dof
+        self.coupled = any(layer.growth_energy.has_gradient for layer in artery)
+
+    def growth_of(self, u):
+        """The growth unknowns at the nodes ``(..., m, N)`` of degrees of freedom ``u`` ``(..., n_dof)``."""
+        u = np.asarray(u)
+        u = u.reshape(u.shape[:-1] + (self.m, self.dofs_per_component))
+        return u if self._nodal else u[..., self.dof]
 
     def growth_laws(self, t):
-        """The growth energy of each layer as it holds just after ``t``, stacked over the variants."""
-        return [stack(a.layers[i].growth_energy.frozen(t) for a in self.arteries) for i in range(len(self.artery))]
+        """The growth energy of each layer as it holds just after ``t``, stacked over the variants (bound to the
+        growth kinematics: a user's ``frozen`` may return a law not bound yet)."""
+        def bound(law):
+            return law if law.kinematics == self.growth_kinematics else law.for_growth(self.growth_kinematics)
+        return [stack(bound(laws[i].frozen(t)) for laws in self._growth) for i in range(len(self.artery))]
 
     # ------------------------------------------------------------------ local response
-    def local(self, e, g, growth, second=True) -> Local:
-        """Constitutive response per node; ``growth`` is one (frozen) growth energy per layer.
+    def local(self, e, q, growth, second=True) -> Local:
+        """Constitutive response per node; ``growth`` is one (frozen, bound) growth energy per layer.
 
-        ``e`` is ``(B, 3, N)`` and ``g`` ``(B, N)``: within a layer the laws see all ``B n``
-        points of the batch at once, as ``(9, B n)`` invariants.
+        ``e`` is ``(B, 3, N)`` and ``q`` ``(B, m, N)``: within a layer the laws see all ``B n``
+        points of the batch at once, as ``(9, B n)`` invariants and an ``(m, B n)`` growth vector.
         """
-        B, N = g.shape
+        B, m, N = q.shape
         per_variant = B // self.variants          # states of each variant in the batch
         parts = []
         for elastic, kin, gl, s in zip(self.elastic, self.kinematics, growth, self.grid.slices):
             n = s.stop - s.start
             elastic, gl = expand(elastic, per_variant * n), expand(gl, per_variant * n)
             el = e[:, :, s].transpose(1, 0, 2).reshape(3, B * n)
-            gs = g[:, s].reshape(B * n)
+            gs = q[:, :, s].transpose(1, 0, 2).reshape(m, B * n)
             I, G, Gr, Hr = kin.reduced(el) if second else kin.evaluate(el, False) + (None,)
             used = kin.used                              # the solver contracts over these rows only
             We, Wi, Wij = elastic.derivatives(I, second)
             if gl.depends_on_invariants:
                 Wi = Wi + gl.dI(gs, I)
             Wu = Wi[used]
-            part = {"W": We + gl.energy(gs, I), "Wi": Wi, "sig": principal_stress(Wu, G),
-                    # the definition (MODEL.md §6), not its identity tr(sigma_bar)/g, which the tests check
-                    "M_el": -np.einsum("in,in->n", Wu, dI_dg_fixed_F(G, gs)), "psi_g": gl.dg(gs, I)}
+            part = {"W": We + gl.energy(gs, I), "Wi": Wi, "sig": principal_stress(Wu, G), "psi_g": gl.dg(gs, I)}
             if second:
                 if gl.depends_on_invariants:
                     Wij = Wij + gl.dIdI(gs, I)
-                    dg_sig = principal_stress(gl.dgdI(gs, I)[used], G)   # d sigma_bar / dg at fixed e
-                    part["tau_g"] = dg_sig[1:] - dg_sig[0]                   # d tau / dg
-                    part["psi_ge"] = part["tau_g"].copy()                    # reduced d(dpsi/dg)/de: the same
+                    # d sigma_bar / dq_k at fixed e, reduced to d tau / dq_k
+                    dg_sig = np.einsum("kin,ian->kan", gl.dgdI(gs, I)[:, used], G)
+                    part["tau_g"] = dg_sig[:, 1:] - dg_sig[:, :1]
+                    part["psi_ge"] = part["tau_g"].copy()                    # reduced d(dpsi/dq)/de: the same
                 else:
-                    part["tau_g"], part["psi_ge"] = np.zeros((2, B * n)), np.zeros((2, B * n))
+                    part["tau_g"], part["psi_ge"] = np.zeros((m, 2, B * n)), np.zeros((m, 2, B * n))
                 # d tau_a / d e_b along e_r = -e_t - e_z (tau_a = sigma_bar_aa - sigma_bar_rr): the stress
                 # Hessian in the reduced directions
                 part["dtau"] = stress_hessian(Wu, Wij[kin.used_pairs], Gr, Hr)
@@ -320,12 +366,13 @@ class Model:
 
     def shear(self, fl) -> np.ndarray:
         """Physical shear stress ``sigma_tz`` at every node (MODEL.md §4; output only); batched like ``fl``."""
-        if np.ndim(fl.g) == 1:
+        if np.ndim(fl.g) == 2:
             return self.shear(_batch(fl))[0]
-        out = np.zeros_like(fl.g)
+        out = np.zeros(fl.r.shape)
         if not any(self.sheared):
             return out
-        e = log_stretches(self.grid.R, fl.r, fl.lam[:, None], fl.g, self.omega2)
+        _, g_t, g_z = self.growth_kinematics.tensor(fl.g)
+        e = log_stretches(self.grid.R, fl.r, fl.lam[:, None], g_t, g_z, self.omega2)
         B = fl.g.shape[0]
         for kin, s, shear in zip(self.kinematics, self.grid.slices, self.sheared):
             if not shear:
@@ -338,23 +385,24 @@ class Model:
 
     # ------------------------------------------------------------------ fields and derivatives
     def fields(self, g, s, lam, growth, derivatives="y") -> Fields:
-        """Fields at ``(g, s, lam)`` with the ``derivatives``: ``"none"``; ``"equilibrium"``: of ``P`` and
+        """Fields at ``(q, s, lam)`` with the ``derivatives``: ``"none"``; ``"equilibrium"``: of ``P`` and
         ``N`` in ``y = (s, lam)`` (what Newton on the equilibrium needs); ``"y"``: also of the growth force
-        in ``y`` and of ``P``, ``N`` in ``g`` (what the collocation's Newton needs); ``"g"``: all.
+        in ``y`` and of ``P``, ``N`` in ``q`` (what the collocation's Newton needs); ``"g"``: all.
 
-        ``g`` of shape ``(N,)`` with scalar ``s``, ``lam`` gives one state; ``(B, N)`` with ``(B,)``
-        arrays a batch (every output with a leading axis ``B``).
+        ``g`` (the growth unknowns ``q``) of shape ``(m, N)`` with scalar ``s``, ``lam`` gives one state;
+        ``(B, m, N)`` with ``(B,)`` arrays a batch (every output with a leading axis ``B``).
         """
-        g = np.asarray(g, dtype=float)
-        if g.ndim == 1:
-            return self.fields(g[None], np.array([s], dtype=float), np.array([lam], dtype=float), growth,
+        q = np.asarray(g, dtype=float)
+        if q.ndim == 2:
+            return self.fields(q[None], np.array([s], dtype=float), np.array([lam], dtype=float), growth,
                                derivatives).take(0)
         s, lam = np.asarray(s, dtype=float), np.asarray(lam, dtype=float)
-        grid = self.grid
+        grid, kin = self.grid, self.growth_kinematics
         R, w, Q, QT = grid.R, grid.w, grid.Q, self._QT
-        B, N = g.shape
+        B, m, N = q.shape
         lc = lam[:, None]
-        dvdR = R * g ** 3 * self.E
+        _, g_t, g_z = kin.tensor(q)
+        dvdR = R * kin.volume_ratio(q) * self.E
         V = dvdR @ QT
         r2 = s[:, None] + 2.0 * V / lc
         if not (r2.min() > 0 and np.isfinite(r2.sum())):   # NaN fails the first test, inf the second
@@ -363,37 +411,38 @@ class Model:
                 raise FloatingPointError("non-positive r^2")
             r2 = np.where(ok[:, None], r2, np.nan)   # those states' fields are NaN: the callers judge each state
         r = np.sqrt(r2)
-        e = log_stretches(R, r, lc, g, self.omega2)
+        e = log_stretches(R, r, lc, g_t, g_z, self.omega2)
         second = derivatives != "none"
-        loc = self.local(e, g, growth, second=second)
+        loc = self.local(e, q, growth, second=second)
         tau_t, tau_z = loc.tau[:, 0], loc.tau[:, 1]
         c = dvdR / (lc * r2)
         f = tau_t * c
         P = f @ w
         sigma_rr = f @ QT - P[:, None]            # sigma_rr(R_o) = 0 and sigma_rr(R_i) = -P exactly
         p = loc.sig[:, 0] - sigma_rr
-        M = loc.M_el - 3.0 * p / g
+        # M_a = -sum_i W_i dI_i/dg_a|_F - p/g_a with dI_i/dg_a|_F = -(dI_i/de_a)/g_a (MODEL.md §6, §11)
+        M_a = (loc.sig - p[:, None]) / kin.diagonal(q)
+        M = kin.project(M_a)
         u = tau_z - 0.5 * tau_t
         k = TWO_PI / lam
         Nw = k * ((u * dvdR) @ w)
         N_ = Nw + np.pi * s * P
-        out = Fields(g=g, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, P_scale=np.abs(f) @ w,
-                     N=N_, sigma_rr=sigma_rr, p=p, M=M, force=M - loc.psi_g)
+        out = Fields(g=q, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, P_scale=np.abs(f) @ w,
+                     N=N_, sigma_rr=sigma_rr, p=p, M_a=M_a, M=M, force=M - loc.psi_g)
         if not second:
             return out
         # d e_t/ds, d e_t/dlam through r; d e_z/dlam = 1/lam
         Ls = 0.5 / r2
         Ll = -V / (lc ** 2 * r2)
-        il, ig = 1.0 / lc, 1.0 / g
+        il = 1.0 / lc
         t_tt, t_tz, t_zt, t_zz = loc.dtau[:, 0, 0], loc.dtau[:, 0, 1], loc.dtau[:, 1, 0], loc.dtau[:, 1, 1]
-        t_tg, t_zg = loc.tau_g[:, 0], loc.tau_g[:, 1]
         # f = tau_t c, with dc/de_t = -2 c (through r^2) and dc/dlam = -c / lam at fixed r
         a_f = c * (t_tt - 2 * tau_t)
         f_s = a_f * Ls
         f_l = a_f * Ll + c * (t_tz - tau_t) * il
         P_s, P_l = f_s @ w, f_l @ w
         # u = tau_z - tau_t / 2
-        u_t, u_z, u_g = t_zt - 0.5 * t_tt, t_zz - 0.5 * t_tz, t_zg - 0.5 * t_tg
+        u_t, u_z = t_zt - 0.5 * t_tt, t_zz - 0.5 * t_tz
         a_u = dvdR * u_t
         N_s = k * ((a_u * Ls) @ w) + np.pi * (P + s * P_s)
         N_l = -Nw / lam + k * ((a_u * Ll + dvdR * u_z * il) @ w) + np.pi * s * P_l
@@ -401,31 +450,38 @@ class Model:
         out.P_y[:, 0], out.P_y[:, 1], out.N_y[:, 0], out.N_y[:, 1] = P_s, P_l, N_s, N_l
         if derivatives == "equilibrium":
             return out
-        # growth force F = M - psi_g = m + 3 sigma_rr / g with the local m = (tau_t + tau_z)/g - psi_g
+        # growth force F_k = a_tk tau_t + a_zk tau_z + b_k sigma_rr - dpsi/dq_k (module docstring)
+        b, a_t, a_z = kin.log_derivatives(q)                          # (B, m, N) each
         sig_s, sig_l = f_s @ QT - P_s[:, None], f_l @ QT - P_l[:, None]
-        m_t = (t_tt + t_zt) * ig - loc.psi_ge[:, 0]
-        m_z = (t_tz + t_zz) * ig - loc.psi_ge[:, 1]
-        out.F_y = np.empty((B, 2, N))
-        out.F_y[:, 0] = m_t * Ls + 3.0 * sig_s * ig
-        out.F_y[:, 1] = m_t * Ll + m_z * il + 3.0 * sig_l * ig
-        # d e_t / d g_k through r: Lg[j, k] = 3 Q[j, k] dvdR_k / (g_k lam r_j^2); direct: -1/g
-        rowc = 3.0 / (lc * r2)
-        colc = dvdR * ig
-        b_f = c * ((3 * tau_t - t_tt - t_tz) * ig + t_tg)
-        P_g = ((w * a_f * rowc) @ Q) * colc + w * b_f
-        b_u = dvdR * ((3 * u - u_t - u_z) * ig + u_g)
-        out.P_g = P_g
-        out.N_g = k[:, None] * (((w * a_u * rowc) @ Q) * colc + w * b_u) + np.pi * s[:, None] * P_g
+        m_t = a_t * t_tt[:, None] + a_z * t_zt[:, None] - loc.psi_ge[:, :, 0]      # d(local F)/d e_t
+        m_z = a_t * t_tz[:, None] + a_z * t_zz[:, None] - loc.psi_ge[:, :, 1]      # d(local F)/d e_z
+        out.F_y = np.empty((B, 2, m, N))
+        out.F_y[:, 0] = m_t * Ls[:, None] + b * sig_s[:, None]
+        out.F_y[:, 1] = m_t * Ll[:, None] + m_z * il[:, None] + b * sig_l[:, None]
+        # d e_t,i / d q_l,j through r: L_l[i, j] = Q[i, j] dvdR_j b_l,j / (lam r_i^2); direct: -a_t, -a_z
+        rowc = 1.0 / (lc * r2)
+        colc = dvdR[:, None] * b
+        t_tg, t_zg = loc.tau_g[:, :, 0], loc.tau_g[:, :, 1]
+        b_f = c[:, None] * (b * tau_t[:, None] - a_t * t_tt[:, None] - a_z * t_tz[:, None] + t_tg)
+        out.P_g = ((w * a_f * rowc) @ Q)[:, None] * colc + w * b_f
+        b_u = dvdR[:, None] * (b * u[:, None] - a_t * u_t[:, None] - a_z * u_z[:, None] + t_zg - 0.5 * t_tg)
+        out.N_g = (k[:, None, None] * (((w * a_u * rowc) @ Q)[:, None] * colc + w * b_u)
+                   + np.pi * s[:, None, None] * out.P_g)
         if derivatives != "g":
             return out
         diag = np.arange(N)
-        Lg = (rowc[:, :, None] * Q) * colc[:, None, :]
-        f_g = a_f[:, :, None] * Lg
-        f_g[:, diag, diag] += b_f
-        sig_g = Q @ f_g - P_g[:, None, :]
-        m_g = (t_tg + t_zg) / g - (tau_t + tau_z) / g ** 2 - loc.psi_gg
-        F_g = m_t[:, :, None] * Lg + (3.0 / g)[:, :, None] * sig_g
-        F_g[:, diag, diag] += -(m_t + m_z) / g + m_g - 3.0 * sigma_rr / g ** 2
+        L = (rowc[:, None, :, None] * Q) * colc[:, :, None, :]                 # (B, m_l, N_i, N_j)
+        f_g = a_f[:, None, :, None] * L
+        f_g[:, :, diag, diag] += b_f
+        sig_g = Q @ f_g - out.P_g[:, :, None, :]
+        db, da_t, da_z = kin.log_hessians(q)                                    # (B, m_k, m_l, N)
+        m_g = (da_t * tau_t[:, None, None] + da_z * tau_z[:, None, None] + a_t[:, :, None] * t_tg[:, None]
+               + a_z[:, :, None] * t_zg[:, None] - loc.psi_gg)
+        local = (m_g - m_t[:, :, None] * a_t[:, None] - m_z[:, :, None] * a_z[:, None]
+                 + sigma_rr[:, None, None] * db)                               # the diagonal in R
+        F_g = (m_t[:, :, :, None, None] * np.swapaxes(L, 1, 2)[:, None]
+               + b[:, :, :, None, None] * np.swapaxes(sig_g, 1, 2)[:, None])   # (B, m_k, N_i, m_l, N_j)
+        np.einsum("bkili->bkli", F_g)[...] += local                            # a view of the diagonal in R
         out.F_g = F_g
         return out
 
@@ -434,14 +490,14 @@ class Model:
     def constraint(fl: Fields, loads: Loads):
         """The equilibrium constraint ``h(g, y, t) = 0`` at a batch of fields, ``y = (s[, lam])``.
 
-        Returns ``h`` ``(B, ny)``, ``h_y`` ``(B, ny, ny)``, ``h_g`` per node ``(B, ny, N)`` (None for
+        Returns ``h`` ``(B, ny)``, ``h_y`` ``(B, ny, ny)``, ``h_g`` per unknown and node ``(B, ny, m, N)`` (None for
         fields without g-derivatives), the explicit time rate ``h_t`` ``(B, ny)`` and the natural
         scales ``(B, ny)``.
         """
         B = len(loads.p_i)
         ny = 1 if loads.mode == "stretch" else 2
         h, h_y = np.empty((B, ny)), np.empty((B, ny, ny))
-        h_g = None if fl.P_g is None else np.empty((B, ny, fl.P_g.shape[-1]))
+        h_g = None if fl.P_g is None else np.empty((B, ny) + fl.P_g.shape[1:])
         h_t, scale = np.empty((B, ny)), np.empty((B, ny))
         p, p_s, p_t = loads.applied(fl.s)         # the applied pressure (MODEL.md §13: it may follow r_i)
         h[:, 0] = fl.P - p                         # radial: the computed pressure balances p_i

@@ -32,7 +32,7 @@ import numpy as np
 
 from .artery import Artery
 from .errors import InvalidInputError, NoEquilibriumError, short_repr
-from .history import History, State
+from .history import History, State, growth_unknowns
 from .mechanics import Loads, Model, _take
 
 #: relative residual of the three conditions at an accepted cut state
@@ -67,28 +67,29 @@ class Sector:
         return one
 
 
-def growth_directions(g) -> np.ndarray:
-    """``(g_r, g_t, g_z)`` at the nodes, ``(..., 3, N)``, of isotropic growth ``g`` ``(..., N)`` (MODEL.md §11)."""
-    g = np.asarray(g, dtype=float)
-    return np.repeat(g[..., None, :], 3, axis=-2)
-
-
 class CutState:
-    """The cut state of MODEL.md §12 on a :class:`Model`: :meth:`solve` for a batch of growth fields."""
+    """The cut state of MODEL.md §12 on a :class:`Model`: :meth:`solve` for a batch of growth fields,
+    given as the growth unknowns ``g`` ``(B, m, N)`` of the model's growth kinematics (MODEL.md §11)."""
 
     def __init__(self, model: Model):
         self.model = model
 
-    def _response(self, e, gd, laws):
-        """:meth:`Model.local` at the log stretches ``e`` of states grown by ``gd``: (tau, dtau)."""
-        loc = self.model.local(e, gd[:, 0], laws)
+    def _directions(self, g):
+        """``(g_r, g_t, g_z)`` at the nodes, ``(B, 3, N)``, of the growth unknowns ``g``."""
+        g = np.asarray(g, dtype=float)
+        return np.broadcast_to(self.model.growth_kinematics.diagonal(g), g.shape[:-2] + (3, g.shape[-1]))
+
+    def _response(self, e, g, laws):
+        """:meth:`Model.local` at the log stretches ``e`` of states grown by ``g``: (tau, dtau)."""
+        loc = self.model.local(e, g, laws)
         return loc.tau, loc.dtau
 
-    def residual(self, gd, x, laws, jacobian=True):
+    def residual(self, g, x, laws, jacobian=True):
         """The three conditions ``H`` ``(B, 3)`` at ``x = (ln rho_i^2, q, lam_c)`` ``(B, 3)``, their natural
         scales and (with ``jacobian``) ``dH/dx`` ``(B, 3, 3)``; also ``rho^2`` and ``tau``."""
         m = self.model
         R, w = m.grid.R, m.grid.w
+        gd = self._directions(g)
         a, q, lam = np.exp(x[:, 0])[:, None], x[:, 1:2], x[:, 2:3]
         dvdR = R * gd.prod(axis=1) * m.E
         V = dvdR @ m._QT
@@ -99,7 +100,7 @@ class CutState:
         e[:, 1] = 0.5 * np.log(rho2) - np.log(R * gd[:, 1]) - m.omega2
         e[:, 2] = np.log(lam / gd[:, 2])
         e[:, 0] = -e[:, 1] - e[:, 2]
-        tau, dtau = self._response(e, gd, laws)
+        tau, dtau = self._response(e, g, laws)
         tau_t, tau_z = tau[:, 0], tau[:, 1]
         u = tau_z - 0.5 * tau_t
         c = dvdR / (lam * rho2)
@@ -122,12 +123,13 @@ class CutState:
         J[:, 2] = ((dtau_z - 0.5 * dtau_t) * dvdR[:, None]) @ w
         return H, scale, rho2, tau, J
 
-    def guess(self, gd) -> np.ndarray:
+    def guess(self, g) -> np.ndarray:
         """``x`` of the sector whose inner and outer fibres carry no hoop stretch (``l_t = 1`` there),
         with ``lam_c`` the volume mean of ``g_z``: exact for an ungrown layer given an opening angle,
         for uniform isotropic growth and for the uniform anisotropic identity of MODEL.md §11."""
         m = self.model
         R, w = m.grid.R, m.grid.w
+        gd = self._directions(g)
         dvdR = R * gd.prod(axis=1) * m.E
         lam = np.exp((np.log(gd[:, 2]) * dvdR) @ w / (dvdR @ w))
         rho = R * gd[:, 1] * np.exp(m.omega2)
@@ -135,22 +137,22 @@ class CutState:
         q = np.where(q > 0, q, 1.0)
         return np.stack([2.0 * np.log(rho[:, 0]), q, lam], axis=1)
 
-    def solve(self, gd, laws, guess=None, labels=None, tol=CUT_TOL, maxiter=60) -> Sector:
-        """The opened sectors of states grown by ``gd`` ``(B, 3, N)`` (``(g_r, g_t, g_z)`` at the nodes)
+    def solve(self, g, laws, guess=None, labels=None, tol=CUT_TOL, maxiter=60) -> Sector:
+        """The opened sectors of states grown by ``g`` ``(B, m, N)`` (the growth unknowns at the nodes)
         under the growth ``laws`` (one per layer, as :meth:`Model.local` takes them).
 
         ``labels`` name the states in errors (e.g. ``"t = 12.5"``). A state whose sector is not found
         -- the cut wall turns inside out (``1/k_c`` falls to 0: the sector would open past flat), or
         Newton does not converge -- raises :class:`NoEquilibriumError` naming it.
         """
-        gd = np.asarray(gd, dtype=float)
-        x = self.guess(gd) if guess is None else np.array(guess, dtype=float).reshape(len(gd), 3)
-        B = len(gd)
+        g = np.asarray(g, dtype=float)
+        x = self.guess(g) if guess is None else np.array(guess, dtype=float).reshape(len(g), 3)
+        B = len(g)
         done = np.zeros(B, dtype=bool)
         with np.errstate(all="ignore"):
             for _ in range(maxiter):
                 try:
-                    H, scale, _, _, J = self.residual(gd, x, laws)
+                    H, scale, _, _, J = self.residual(g, x, laws)
                 except FloatingPointError:
                     break
                 dx = -np.linalg.solve(J, H[..., None])[..., 0]
@@ -168,7 +170,7 @@ class CutState:
                 x = np.where(done[:, None], x, x + step[:, None] * dx)
         if not done.all():
             self._fail(x, done, labels)
-        return self.sector(gd, x, laws)
+        return self.sector(g, x, laws)
 
     @staticmethod
     def _fail(x, done, labels):
@@ -182,12 +184,12 @@ class CutState:
             why = f"Newton did not converge (last 1/k_c = {q:.6g}, lam_c = {x[k, 2]:.6g})"
         raise NoEquilibriumError(f"no cut state for {which}: {why}; its opening angle is not defined")
 
-    def sector(self, gd, x, laws) -> Sector:
+    def sector(self, g, x, laws) -> Sector:
         """The opened sector at ``x``: radii, stretch, angle and the stresses through the wall."""
         m = self.model
-        H, _, rho2, tau = self.residual(gd, x, laws, jacobian=False)
+        H, _, rho2, tau = self.residual(g, x, laws, jacobian=False)
         q, lam = x[:, 1], x[:, 2]
-        dvdR = m.grid.R * gd.prod(axis=1) * m.E
+        dvdR = m.grid.R * self._directions(g).prod(axis=1) * m.E
         f = tau[:, 0] * dvdR / (lam[:, None] * rho2)          # d sigma_rr / dR = tau_t r_R / r = q f
         sigma_rr = q[:, None] * (f @ m._QT - H[:, :1])          # zero at R_o; at R_i to the first condition
         return Sector(R=m.grid.R, r=np.sqrt(rho2) / q[:, None], lam=lam, angle=360.0 * q, sigma_rr=sigma_rr,
@@ -195,7 +197,7 @@ class CutState:
 
 
 def unloaded(model: Model, g, laws, guess=None) -> Sector:
-    """The closed rings of states grown by ``g`` ``(B, N)`` with the loads removed (``p_i = 0``, no axial
+    """The closed rings of states grown by ``g`` ``(B, m, N)`` (growth unknowns) with the loads removed (``p_i = 0``, no axial
     force): :meth:`Model.solve_many` under those loads (MODEL.md §5)."""
     g = np.asarray(g, dtype=float)
     B = len(g)
@@ -209,15 +211,15 @@ def unloaded(model: Model, g, laws, guess=None) -> Sector:
 
 # ---------------------------------------------------------------------------- states, histories, arteries
 def _context(source, artery):
-    """``(model, g (S, N), t (S,), labels)`` of a :class:`State`, a list of states of one run, a
+    """``(model, g (S, m, N), t (S,), labels)`` of a :class:`State`, a list of states of one run, a
     :class:`History` or an ungrown :class:`Artery` (``artery`` stands in for a model not known)."""
     if isinstance(source, Artery):
         model = Model(source, 16)
-        return model, np.ones((1, model.grid.size)), np.zeros(1), ["of the ungrown artery"]
+        return model, np.ones((1, 1, model.grid.size)), np.zeros(1), ["of the ungrown artery"]
     if isinstance(source, History):
         states = [source.state(k) for k in range(len(source))]
         model, variant = source.model, source.variant
-        nodes = source.meta.get("nodes_per_layer")
+        nodes, directions = source.meta.get("nodes_per_layer"), source.meta.get("directions")
     else:
         states = [source] if isinstance(source, State) else list(source)
         if not states or not all(isinstance(s, State) for s in states):
@@ -228,27 +230,30 @@ def _context(source, artery):
             raise InvalidInputError("the states given to opening_angle come from different runs or variants; "
                                     "pass them one run at a time")
         nodes = None if model is None else model.nodes_per_layer
+        directions = None if model is None else model.growth_kinematics
+        if model is None and "g_r" in states[0].values:    # loaded from a file: every direction as recorded
+            directions = "rtz"
     if artery is not None:
-        model, variant = Model(artery, nodes or len(states[0]["g"])), 0
+        model, variant = Model(artery, nodes or len(states[0]["g"]), directions), 0
     if model is None:
         raise InvalidInputError("these states were loaded from a file and do not know their artery; pass it: "
                                 "opening_angle(history, artery=scene.artery)", key="artery")
     if model.variants > 1:                     # the cut state of one variant: that variant's laws alone
-        model = Model(model.arteries[variant], model.nodes_per_layer)
-    g = np.array([s["g"] for s in states], dtype=float)
+        model = Model(model.arteries[variant], model.nodes_per_layer, model.growth_kinematics)
+    g = np.array([growth_unknowns(s.values, model.growth_kinematics) for s in states], dtype=float)
     t = np.array([s.t for s in states], dtype=float)
     return model, g, t, [f"at t = {tk:g}" for tk in t]
 
 
 def _cut(model, g, t, labels) -> Sector:
-    """The opened sectors of states ``g`` ``(S, N)`` at times ``t``: one batched solve per interval of
+    """The opened sectors of states ``g`` ``(S, m, N)`` at times ``t``: one batched solve per interval of
     constant growth laws (as they hold just after each ``t``, :meth:`GrowthEnergy.frozen`)."""
     steps = sorted({b for layer in model.artery for b in layer.growth_energy.breakpoints()})
     interval = np.searchsorted(steps, t, side="right")
     cut, parts = CutState(model), {}
     for k in np.unique(interval):
         idx = np.flatnonzero(interval == k)
-        parts[k] = (idx, cut.solve(growth_directions(g[idx]), model.growth_laws(float(t[idx[0]])),
+        parts[k] = (idx, cut.solve(g[idx], model.growth_laws(float(t[idx[0]])),
                                    labels=[labels[i] for i in idx]))
     if len(parts) == 1:
         return parts[interval[0]][1]

@@ -23,9 +23,11 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Fie
                       Tag, ValidationError, field_validator, model_validator)
 
 from .artery import MAX_LAYERS, Artery, Layer, check_name
+from .growth_kinematics import DIRECTIONS, growth_kinematics
 from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
                      one_line, plain, short_repr)
 from .export import summary_units
+from .mechanics import bind_growth_laws
 from .registry import build_law, law_to_scene, problems, problems_of, pydantic_errors, suggest
 from .residual import opening_angle
 from .protocol import Protocol
@@ -200,6 +202,16 @@ class LoadingModel(_Strict):
 class GrowthModel(_Strict):
     homeostatic_time: Num = Field(ge=0)
     onset_time: Num = Field(ge=0)
+    directions: Annotated[list[Literal["r", "t", "z"]], Field(min_length=1, max_length=3)] | None = Field(
+        None, description="anisotropic growth F_g = diag(g_r, g_t, g_z) in these directions (MODEL.md §11); "
+                          "omitted: isotropic F_g = g I")
+
+    @field_validator("directions")
+    @classmethod
+    def _distinct(cls, v):
+        if v is not None and len(set(v)) != len(v):
+            raise ValueError(f"growth.directions must be distinct; got {v}")
+        return v
 
 
 class RunModel(_Strict):
@@ -307,6 +319,7 @@ class Scene:
                                      None if fb is None else fb.model_dump(by_alias=True, exclude_none=True))
             if not errors:
                 self.artery = Artery(layers)
+                bind_growth_laws(self.artery, growth_kinematics(model.growth.directions))   # laws per direction fit
         except InvalidInputError as err:
             errors.append(err)
         if errors:
@@ -317,14 +330,16 @@ class Scene:
 
     @classmethod
     def from_objects(cls, name, artery: Artery, protocol: Protocol, *, homeostatic_time, onset_time,
-                     **run) -> "Scene":
-        """The scene of objects built in code (``run`` takes the keys of the ``run`` section)."""
-        return load_scene(scene_dict(name, artery, protocol, homeostatic_time, onset_time, **run))
+                     directions=None, **run) -> "Scene":
+        """The scene of objects built in code (``run`` takes the keys of the ``run`` section; ``directions``
+        those of anisotropic growth, MODEL.md §11)."""
+        return load_scene(scene_dict(name, artery, protocol, homeostatic_time, onset_time, directions=directions,
+                                     **run))
 
     def to_dict(self) -> dict:
         """The scene mapping that rebuilds this scene (the round trip of ``load_scene``)."""
         return scene_dict(self.name, self.artery, self.protocol, self.growth.homeostatic_time,
-                          self.growth.onset_time, **self.run.model_dump())
+                          self.growth.onset_time, directions=self.growth.directions, **self.run.model_dump())
 
     def __repr__(self):
         layers = ", ".join(f"{layer.name} {layer.inner_radius:g}-{layer.outer_radius:g} mm {layer.elastic.law}"
@@ -348,13 +363,15 @@ class Scene:
         """The keyword arguments of :class:`Simulation` that the scene's ``growth`` and ``run`` ask for."""
         return dict(homeostatic_time=self.growth.homeostatic_time, onset_time=self.growth.onset_time,
                     nodes_per_layer=self.run.nodes_per_layer, rtol=self.run.rtol, method=self.run.method,
-                    output_times=self.run.output_times, end_time=self.run.end_time)
+                    output_times=self.run.output_times, end_time=self.run.end_time,
+                    directions=self.growth.directions)
 
     def simulation(self) -> Simulation:
         return Simulation(self.artery, self.protocol, **self.settings())
 
 
-def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset_time, **run) -> dict:
+def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset_time, directions=None,
+               **run) -> dict:
     """Write objects as a scene mapping (INTERFACE.md schema)."""
     layers = [{
         "name": layer.name, "inner_radius": layer.inner_radius, "outer_radius": layer.outer_radius,
@@ -370,8 +387,10 @@ def scene_dict(name, artery: Artery, protocol: Protocol, homeostatic_time, onset
         run = RunModel(**_plain_data(run, [0])).model_dump()
     except ValidationError as err:
         raise _invalid(err, ("run",)) from None
-    return {"name": name, "layers": layers, "loading": protocol.to_scene(),
-            "growth": {"homeostatic_time": homeostatic_time, "onset_time": onset_time}, "run": run}
+    growth = {"homeostatic_time": homeostatic_time, "onset_time": onset_time}
+    if directions is not None:
+        growth["directions"] = list(growth_kinematics(directions).components)
+    return {"name": name, "layers": layers, "loading": protocol.to_scene(), "growth": growth, "run": run}
 
 
 def builtin_scenes() -> list[str]:
@@ -691,35 +710,37 @@ _KEYS = sorted({field.alias or name for m in (SceneModel, LayerModel, LoadingMod
                  for name, field in m.model_fields.items()})
 
 
-def _summary_row(state, artery, t=None) -> dict:
-    g, hoop = state["g"], state["sigma_tt"]
+def _growth_ends(state, start, stop) -> dict:
+    """``g_inner``, ``g_outer`` (``J_g^(1/3)`` with anisotropic growth) at the nodes ``start`` and ``stop - 1``,
+    and, with anisotropic growth, ``g_r_inner``, ... for every direction (1 where it does not grow)."""
+    names = ["g"] + [f"g_{a}" for a in DIRECTIONS if f"g_{a}" in state.values]
+    return {f"{name}_{side}": float(state[name][k]) for name in names for side, k in (("inner", start),
+                                                                                       ("outer", stop - 1))}
+
+
+def _summary_row(state, artery, slices, t=None) -> dict:
+    hoop = state["sigma_tt"]
     row = {} if t is None else {"t": float(t)}
     row.update({k: float(state[k]) for k in ("p_i", "r_i", "r_o", "lam", "N", "thickness")})
-    row.update(g_inner=float(g[0]), g_outer=float(g[-1]), hoop_inner=float(hoop[0]), hoop_outer=float(hoop[-1]))
+    ends = _growth_ends(state, 0, len(hoop))
+    row.update(g_inner=ends.pop("g_inner"), g_outer=ends.pop("g_outer"), hoop_inner=float(hoop[0]),
+               hoop_outer=float(hoop[-1]), **ends)
+    row["layers"] = {layer.name: {"thickness": state.layer_thickness[layer.name], **_growth_ends(state, s.start, s.stop)}
+                     for layer, s in zip(artery, slices)}
     return row
 
 
 def summarize(scene: Scene, sim: Simulation, history, steady=None, stability=None) -> dict:
-    """The ``summary.json`` structure of INTERFACE.md; ``stability`` (a :class:`~biogrowth.linear_stability.Stability`)
-    goes into ``steady_state``."""
+    """The ``summary.json`` structure of INTERFACE.md (with its Part II additions for anisotropic growth);
+    ``stability`` (a :class:`~biogrowth.linear_stability.Stability`) goes into ``steady_state``."""
     slices = sim.model.grid.slices
     outputs = []
     for t in scene.run.output_times:
         k = int(np.flatnonzero(history.t == t)[-1])
-        state = history.state(k)
-        row = _summary_row(state, scene.artery, t)
-        row["layers"] = {layer.name: {"thickness": state.layer_thickness[layer.name],
-                                      "g_inner": float(state["g"][s.start]),
-                                      "g_outer": float(state["g"][s.stop - 1])}
-                         for layer, s in zip(scene.artery, slices)}
-        outputs.append(row)
+        outputs.append(_summary_row(history.state(k), scene.artery, slices, t))
     out = {"scene": scene.name, "outputs": outputs}
     if steady is not None:
-        row = _summary_row(steady, scene.artery)
-        row["layers"] = {layer.name: {"thickness": steady.layer_thickness[layer.name],
-                                      "g_inner": float(steady["g"][s.start]),
-                                      "g_outer": float(steady["g"][s.stop - 1])}
-                         for layer, s in zip(scene.artery, slices)}
+        row = _summary_row(steady, scene.artery, slices)
         if stability is not None:
             row["stability"] = stability.summary()
         out["steady_state"] = row

@@ -20,7 +20,8 @@ from .errors import (BiogrowthError, GrowthRunawayError, InvalidInputError, Inva
                      SolverError, check_integer, check_items, check_number, plain, short_repr)
 from .collocation import Collocation
 from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem, _inverse
-from .history import History, State
+from .growth_kinematics import DIRECTIONS
+from .history import History, State, growth_fields
 from .mechanics import TWO_PI, Loads, Model, _batch
 from .protocol import Protocol
 
@@ -77,7 +78,7 @@ class Simulation:
     def __init__(self, artery: Artery | list[Artery], protocol: Protocol | list[Protocol], *, homeostatic_time: float,
                  onset_time: float, nodes_per_layer=16, rtol: float = 1e-8, method: str = "collocation",
                  output_times=(), pre_onset_samples: int = 10, end_time: float | None = None,
-                 max_steps: int = 200_000):
+                 max_steps: int = 200_000, directions=None):
         t_h = check_number(homeostatic_time, "homeostatic_time", ge=0)
         t_on = check_number(onset_time, "onset_time", ge=0)
         if not t_h <= t_on:
@@ -132,14 +133,17 @@ class Simulation:
             if nodes_per_layer != "auto":
                 raise InvalidInputError(f"nodes_per_layer must be a count, a list of counts or 'auto'; "
                                         f"got {nodes_per_layer!r}")
-            nodes_per_layer = choose_nodes(artery, protocol, t_h, t_on, self.end_time or t_on, self.rtol)
-        self.model = Model(arteries, nodes_per_layer)
+            nodes_per_layer = choose_nodes(artery, protocol, t_h, t_on, self.end_time or t_on, self.rtol,
+                                           directions)
+        self.model = Model(arteries, nodes_per_layer, directions)
         m = self.model
+        self.growth_kinematics = m.growth_kinematics
         #: one History per variant; ``history`` is the only one when there is one variant
         self.histories = [History(m.grid.R, [layer.name for layer in artery], m.grid.slices,
                                   meta={"method": method, "rtol": rtol, "nodes_per_layer": m.nodes_per_layer,
                                         "output_times": self.output_times, "homeostatic_time": t_h,
-                                        "onset_time": t_on}, model=m, variant=v) for v in range(V)]
+                                        "onset_time": t_on, "directions": m.growth_kinematics.to_scene()},
+                                  model=m, variant=v, fields=growth_fields(m.growth_kinematics)) for v in range(V)]
         self.history = self.histories[0] if V == 1 else None
         self.t = 0.0
         # the state of every variant: g's degrees of freedom (V, n_dof), the bookkeeping (V, 4), (s, lam)
@@ -210,10 +214,11 @@ class Simulation:
         r = fl.r
         shear = m.shear(fl)
         # the states own their rows: copies of the batch arrays, never views of arrays a solver reuses
-        g, gdot, r = fl.g.copy(), np.array(gdot), r.copy()
+        growth = self._growth_record(fl, np.asarray(gdot))
+        r = r.copy()
         sigma_tt, sigma_zz = fl.sigma_rr + loc.tau[:, 0], fl.sigma_rr + loc.tau[:, 1]
-        sigma_rr, p, M = fl.sigma_rr.copy(), fl.p.copy(), fl.M.copy()
-        B = len(g)
+        sigma_rr, p = fl.sigma_rr.copy(), fl.p.copy()
+        B = len(r)
         # the scalars of every state, one row per quantity, as Python floats in one conversion
         t_all = np.broadcast_to(np.asarray(times, dtype=float), (B // len(times), len(times))).ravel()
         named = {"t": t_all, "p_i": loads.applied(fl.s)[0], "r_i": r[:, 0], "r_o": r[:, -1], "lam": fl.lam, "N": fl.N,
@@ -221,13 +226,13 @@ class Simulation:
         named.update(zip(BOOK_NAMES, np.asarray(book, dtype=float).T))
         scalars = np.empty((len(named), B))
         scalars[:] = list(named.values())
-        finite = np.isfinite(np.concatenate([scalars.T, g, gdot, r, sigma_rr, loc.tau.reshape(B, -1), shear, p, M],
-                                            axis=1)).all(axis=1)
+        finite = np.isfinite(np.concatenate([scalars.T, r, sigma_rr, loc.tau.reshape(B, -1), shear, p,
+                                             *growth.values()], axis=1)).all(axis=1)
         scalars = dict(zip(named, scalars.tolist()))
         layers = {layer.name: (r[:, sl.stop - 1] - r[:, sl.start]).tolist()
                   for layer, sl in zip(self.artery, m.grid.slices)}
-        arrays = {"g": g, "gdot": gdot, "r": r, "sigma_rr": sigma_rr, "sigma_tt": sigma_tt, "sigma_zz": sigma_zz,
-                  "sigma_tz": shear, "p": p, "M": M}
+        arrays = {"g": growth.pop("g"), "gdot": growth.pop("gdot"), "r": r, "sigma_rr": sigma_rr,
+                  "sigma_tt": sigma_tt, "sigma_zz": sigma_zz, "sigma_tz": shear, "p": p, **growth}
         names = list(scalars) + list(arrays)
         rows = zip(*scalars.values(), *arrays.values(), strict=True)   # a 2-D array iterates over its rows
         out = []
@@ -242,6 +247,27 @@ class Simulation:
                                   f"good state is kept", time=t, history=self.history,
                                   variants=[k // len(times)] if self.variants > 1 else None)
             out.append(State(values, thick, m, k // len(times)))
+        return out
+
+    def _growth_record(self, fl, gdot):
+        """The growth fields of a batch of states (``(B, N)`` each, named as :func:`growth_fields`): ``g``,
+        its rate and the driving force ``M`` (isotropic growth), or ``g = J_g^(1/3)`` and its rate, ``g_a``,
+        their rates and the driving forces ``M_a = sigma_aa / g_a`` per direction (MODEL.md §11)."""
+        kin = self.model.growth_kinematics
+        q = fl.g
+        if kin.isotropic:
+            return {"g": q[:, 0].copy(), "gdot": gdot[:, 0].copy(), "M": fl.M[:, 0].copy()}
+        J = kin.volume_ratio(q)
+        g = np.cbrt(J)
+        supply = (kin.log_derivatives(q)[0] * gdot).sum(axis=1)            # d ln J_g / dt
+        out = {"g": g, "gdot": g * supply / 3.0}
+        g3 = kin.diagonal(q)
+        for k, a in enumerate(DIRECTIONS):
+            out[f"g_{a}"] = g3[:, k].copy()
+        for a in DIRECTIONS:                                                  # a direction that does not grow: 0
+            out[f"gdot_{a}"] = gdot[:, kin.components.index(a)].copy() if a in kin.components else np.zeros_like(g)
+        for k, a in enumerate(DIRECTIONS):
+            out[f"M_{a}"] = fl.M_a[:, k].copy()
         return out
 
     def _record(self, states, step=-1):
@@ -262,7 +288,7 @@ class Simulation:
         wall force: those hold for the rest of the run, so they are solved to rounding."""
         m, k = self.model, len(times)
         loads = self._loads(times, t_mid)
-        g = np.repeat(self.u[:, m.dof], k, axis=0)
+        g = np.repeat(m.growth_of(self.u), k, axis=0)
         if self._last is not None and loads.feedback:    # the last equilibrium under a feedback from now on
             start = self._loads([self.t], t_mid)
             self._check_stable(m.constraint(self._last, start)[1], np.full(self.variants, self.t), start)
@@ -454,12 +480,38 @@ class Simulation:
     def _accepted(self, fl, ends, finished, t_next):
         """After an accepted step: the equilibria ``ends`` of its batched fields ``fl`` (the last of each
         variant) guess the next ones; at the end of the interval the integrator restarts and the event
-        at ``t_next`` acts."""
+        at ``t_next`` acts. A growth factor that ran away stops the run (:meth:`_check_growth_factors`)."""
+        self._check_growth_factors()
         self.guess = (fl.s[ends], fl.lam[ends])
         if finished:
             self._solver = None
             self.t = t_next
             self._on_event(t_next, fl.take(ends))
+
+    #: a growth factor outside this range has run away (MODEL.md §11): 1/100 or 100 times the initial size
+    RUNAWAY = (1e-2, 1e2)
+
+    def _check_growth_factors(self):
+        """A growth unknown that collapsed towards 0 or grew without bound (outside :data:`RUNAWAY`) ends
+        the run with a :class:`GrowthRunawayError`: there is no bounded grown state to approach
+        (MODEL.md §11's collapsing radial growth at the inner wall, §13's runaway past a fold)."""
+        q = self.model.growth_of(self.u)                # (V, m, N)
+        lo, hi = self.RUNAWAY
+        bad = (q < lo) | (q > hi)
+        if not bad.any():
+            return
+        v, k, j = np.unravel_index(int(np.argmax(np.where(bad, np.abs(np.log(q)), -np.inf))), q.shape)
+        kin, grid = self.model.growth_kinematics, self.model.grid
+        name = "g" if kin.isotropic else f"g_{kin.components[k]}"
+        layer = self.artery.layers[int(grid.layer_of_node[j])].name
+        how = f"fell to {q[v, k, j]:.3g} (collapsing towards 0)" if q[v, k, j] < lo else \
+            f"rose to {q[v, k, j]:.3g} (growing without bound)"
+        variant = f" in variant {v}" if self.variants > 1 else ""
+        raise GrowthRunawayError(
+            f"growth ran away at t = {self.t:g}{variant}: {name} at R = {grid.R[j]:.4g} mm (layer {layer!r}) {how}; "
+            f"the growth law has no bounded grown state here (e.g. MODEL.md §11: the radial growth at the inner "
+            f"wall collapses when kappa_g of r is below a critical value); the history up to there is kept",
+            time=self.t, history=self.history, variants=[int(v)] if self.variants > 1 else None, quantity=name)
 
     def _growth_system(self, t_next):
         """The growth equation on the interval from the current time to the event ``t_next``."""
@@ -472,7 +524,7 @@ class Simulation:
     def _unknowns(self, system, t, u, guess):
         """The equilibrium unknowns ``y`` (V, ny) of the states ``u`` (V, n_dof) at ``t``, from ``guess``."""
         m = self.model
-        g = u[:, m.dof]
+        g = m.growth_of(u)
         system.check_growth(g, t)
         loads = system.loads([t])
         fl = m.solve_many(g, loads, system.growth, guess, tol=system.tol or m.EQUILIBRIUM_TOL,
@@ -483,7 +535,7 @@ class Simulation:
         """The equilibrium unknowns at the start of a growth interval, and the rates there with their
         Jacobian: the last equilibrium is checked by one evaluation and solved afresh only if the event
         moved it (a law whose energy depends on the deformation changed, say); then the rates are None."""
-        system.check_growth(self.u[:, self.model.dof], self.t)
+        system.check_growth(self.model.growth_of(self.u), self.t)
         s, lam = self.guess
         y = system.unknowns(s, lam, system.loads([self.t]).mode)
         r = system.evaluate(self.u, y, [self.t], jac=True)
@@ -554,7 +606,7 @@ class Simulation:
         t_peak = max(times, key=self.protocol.pressure)
         load = self.protocol.load(t_peak, t_peak)
         s, lam = self._tangent_guess([t_peak], lambda t: Loads.of([self.protocol.load(t, 0.5 * t_peak)]))
-        self.model.solve(self.u[0, self.model.dof], load, self._laws(t_peak), (s[0], lam[0]), "none", time=t_peak)
+        self.model.solve(self.model.growth_of(self.u[0]), load, self._laws(t_peak), (s[0], lam[0]), "none", time=t_peak)
 
     def run(self, t_end):
         """Run to ``t_end`` and return the :class:`History` (a list of them, one per variant, for a batch)."""
@@ -587,7 +639,7 @@ class Simulation:
         times = {what: t_k for what, (t_k, _) in frozen.items() if t_k is not None}
         probe = Simulation(self.arteries, self.protocols, homeostatic_time=self.homeostatic_time,
                            onset_time=self.onset_time, nodes_per_layer=self.model.nodes_per_layer,
-                           rtol=self.rtol, method=self.method) if any(
+                           rtol=self.rtol, method=self.method, directions=self.growth_kinematics) if any(
             value is None for t_k, value in frozen.values() if t_k is not None) else self
         if probe is not self:
             late = [what for what, t_k in times.items() if t_k > self.onset_time]
@@ -635,8 +687,24 @@ class Simulation:
         The step eliminates the equilibrium to first order (as in :mod:`biogrowth.collocation`):
         ``J du = -(udot - udot_y h_y^-1 h)`` with ``J`` the exact Jacobian along the constraint, then
         ``dy = -h_y^-1 (h + h_u du)``; each variant's step is halved until its corrected rate falls.
-        Returns ``(u, y, rates)`` at the solution (the rates with their Jacobian if ``jac``).
+        Returns ``(u, y, rates)`` at the solution (the rates with their Jacobian if ``jac``). Where that stalls
+        (far from the grown state: anisotropic growth moves ``g_t`` by tens of per cent), the same iteration
+        follows pseudo-time from the guess instead (:meth:`_steady_iterate`).
         """
+        try:
+            return self._steady_iterate(system, t, u, y, maxiter, jac, transient=False)
+        except SolverError as stalled:
+            try:
+                return self._steady_iterate(system, t, u, y, 4 * maxiter, jac, transient=True)
+            except SolverError:
+                raise stalled from None
+
+    def _steady_iterate(self, system, t, u, y, maxiter, jac, transient):
+        """The iteration of :meth:`_steady_newton`. With ``transient``: pseudo-transient continuation,
+        implicit Euler steps ``(I/delta - J) du = udot`` of a pseudo-time step ``delta`` that grows as the
+        rate falls (``delta <- delta |udot_old| / |udot_new|``, switched evolution relaxation) and shrinks
+        where a step leaves the physical range: it follows the growth law's own descent to a stable grown
+        state and becomes Newton's iteration (``delta -> inf``) near it."""
         loads = system.loads([t])
         tol = self.model.EQUILIBRIUM_TOL
 
@@ -648,12 +716,15 @@ class Simulation:
             return r, h_inv, corr, rate, np.linalg.norm(rate, axis=1)
 
         r, h_inv, corr, rate, norm = at(u, y)
+        eye = np.eye(r.jac.shape[-1])
+        delta = 1.0 / np.abs(r.jac).max(axis=(1, 2))        # the fastest growth time scale
         for _ in range(maxiter):
             done = (norm <= 1e-13 * (1 + np.abs(r.jac).max(axis=(1, 2)))) & Model.balanced(
                 r.h, r.h_scale, corr, r.fields.s, r.fields.lam, tol)
             if done.all():
                 break
-            du = -np.linalg.solve(r.jac, rate[..., None])[..., 0]
+            matrix = r.jac - eye / delta[:, None, None] if transient else r.jac
+            du = -np.linalg.solve(matrix, rate[..., None])[..., 0]
             dy = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, du)))
             step = np.where(done, 0.0, 1.0)
             while True:
@@ -663,21 +734,36 @@ class Simulation:
                     trial = at(np.where(ok[:, None], trial_u, u), np.where(ok[:, None], trial_y, y)) if ok.any() else None
                 except (BiogrowthError, FloatingPointError):
                     trial = None
-                better = (ok & (trial[4] < (1 - 1e-4 * step) * norm)) if trial is not None else np.zeros_like(ok)
+                if transient:            # any physical state is accepted; the residual may rise for a while
+                    better = ok & np.isfinite(trial[4]) if trial is not None else np.zeros_like(ok)
+                else:
+                    better = (ok & (trial[4] < (1 - 1e-4 * step) * norm)) if trial is not None else np.zeros_like(ok)
                 if np.all(better | done):
                     break
-                step = np.where(better | done, step, 0.5 * step)
-                if np.any(step[~(better | done)] < 1e-10):
+                if transient:
+                    delta = np.where(better | done, delta, 0.25 * delta)
+                    du = np.where((better | done)[:, None], du, -np.linalg.solve(
+                        r.jac - eye / delta[:, None, None], rate[..., None])[..., 0])
+                    dy = -(corr + np.einsum("bij,bj->bi", h_inv, np.einsum("bkn,bn->bk", r.h_u, du)))
+                    small = delta * np.abs(r.jac).max(axis=(1, 2)) < 1e-10
+                else:
+                    step = np.where(better | done, step, 0.5 * step)
+                    small = step < 1e-10
+                if np.any(small[~(better | done)]):
                     bad = [int(v) for v in np.flatnonzero(~(better | done))]
                     which = f" of variant(s) {bad}" if self.variants > 1 else ""
                     raise SolverError(f"the steady state{which} at t = {t:g} was not found (Newton stalled at "
                                       f"|gdot| = {float(np.max(norm[bad])):.3g}); try a guess closer to it (past a fold of the grown "
-                                      f"steady states there is none: biogrowth.continuation locates folds)", time=t,
+                                      f"steady states there is none, biogrowth.continuation locates folds; or growth "
+                                      f"runs away, MODEL.md §11, §13)", time=t,
                                       variants=bad if self.variants > 1 else None)
+            if transient:
+                delta = np.minimum(delta * np.minimum(10.0, norm / np.maximum(trial[4], 1e-300)), 1e30)
             u, y = trial_u, trial_y
             r, h_inv, corr, rate, norm = trial
         else:
-            raise SolverError(f"the steady state at t = {t:g} did not converge", time=t)
+            raise SolverError(f"the steady state at t = {t:g} did not converge (growth may have no steady state "
+                              f"there: it runs away, MODEL.md §11, §13)", time=t)
         return u, y, system.evaluate(u, y, [t], jac=jac, loads=loads)
 
 
@@ -685,27 +771,32 @@ class Simulation:
 NODE_LADDER = (6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64)
 
 
-def choose_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol) -> int:
+def choose_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol, directions=None) -> int:
     """A node count per layer whose spatial error is below ``rtol / 10``.
 
     The error is estimated a posteriori on the grown steady state under the load at ``t_end``
     (or the equilibrium there, if nothing grows by then): with exponential convergence the
     change from one count to the next finer one bounds the error of the coarser; the finer one
     is returned, a margin for the transient, which the steady state does not probe. The probe
-    quantities are ``g`` and the deformed radius at every layer boundary, where boundary layers
-    of the gradient term sit (MODEL.md §6).
+    quantities are ``g`` (each ``g_a`` with anisotropic growth) and the deformed radius at every layer
+    boundary, where boundary layers of the gradient term sit (MODEL.md §6). A scene whose growth has no
+    steady state (it runs away, MODEL.md §11) is resolved at onset instead.
     """
-    previous = None
+    previous, grows = None, t_end > onset_time
     ladder = [n for n in NODE_LADDER if n * len(artery) <= MAX_NODES]
     for n in ladder:
         sim = Simulation(artery, protocol, homeostatic_time=homeostatic_time, onset_time=onset_time,
-                         nodes_per_layer=n, rtol=min(rtol, 1e-8), pre_onset_samples=1)
-        if t_end > onset_time:
-            state = sim.steady_state(t_end)
-        else:
-            state = sim.advance(t_end)
+                         nodes_per_layer=n, rtol=min(rtol, 1e-8), pre_onset_samples=1, directions=directions)
+        state = None
+        if grows:
+            try:
+                state = sim.steady_state(t_end)
+            except SolverError:                # no grown steady state: probe the resolution at onset
+                grows, previous = False, None
+        if state is None:
+            state = sim.advance(min(t_end, onset_time))
         ends = np.array([i for s in sim.model.grid.slices for i in (s.start, s.stop - 1)])
-        probe = np.concatenate([state["g"][ends], state["r"][ends]])
+        probe = np.concatenate([state[name][ends] for name in ("g", "g_r", "g_t", "g_z", "r") if name in state.values])
         if previous is not None and np.max(np.abs(probe - previous) / np.abs(probe)) < 0.1 * rtol:
             return n
         previous = probe

@@ -66,7 +66,7 @@ def test_constraint_derivatives_with_feedback_match_finite_differences(mode):
     artery = Artery([media(), adventitia()])
     m = Model(artery, 8)
     growth = m.growth_laws(0.0)
-    g = 1.0 + 0.04 * np.sin(5.0 * m.grid.R)
+    g = 1.0 + 0.04 * np.sin(5.0 * m.grid.R)[None]          # the one growth unknown of isotropic growth
     s, lam = 1.3, 1.04
     value = {"stretch": lam, "force": 9.0, "closed_end": 2.0}[mode]
     n, s_ref = 1.7, 1.1
@@ -99,7 +99,7 @@ def test_growth_jacobian_with_feedback_matches_finite_differences(mode):
     artery = Artery([media(kappa_hat=0.01), adventitia(kappa_hat=0.02)])
     m = Model(artery, 8)
     growth = m.growth_laws(0.0)
-    home = m.solve(np.ones(m.grid.size), Load(5.36, 0.0, "stretch", 1.0, 0.0), growth, (RI ** 2, 1.0))
+    home = m.solve(np.ones((1, m.grid.size)), Load(5.36, 0.0, "stretch", 1.0, 0.0), growth, (RI ** 2, 1.0))
     load = {"stretch": Load(6.7, 0.3, "stretch", 1.05, 0.0, 1.5, home.s),
             "force": Load(6.7, 0.3, "force", 1.1 * home.N, 0.2, 1.5, home.s),
             "closed_end": Load(6.7, 0.3, "closed_end", 2.0, 0.2, 1.5, home.s)}[mode]
@@ -185,7 +185,7 @@ def test_a_pressure_beyond_the_limit_point_under_feedback_is_a_clear_error():
     assert T_H < err.time < T_ON and p_h < err.largest < err.requested < 1.25 * p_h
     # the maximum of P(r_i) r_i(t_h) / r_i under the held wall force, by a fine scan here
     m = Model(Artery([Layer(RI, RM, bg.NeoHookean(3.0), QuadraticGrowthEnergy(1.0), QuadraticDissipation(30.0))]), 8)
-    growth, g = m.growth_laws(0.0), np.ones(m.grid.size)
+    growth, g = m.growth_laws(0.0), np.ones((1, m.grid.size))
     home = m.solve(g, Load(p_h, 0.0, "stretch", 1.0, 0.0), growth, (RI ** 2, 1.0))
     held, lam, peak = Load(p_h, 0.0, "force", home.N, 0.0), 1.0, 0.0
     for r in np.sqrt(home.s) * np.linspace(1.0, 1.5, 501):

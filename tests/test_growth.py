@@ -113,10 +113,10 @@ def test_nothing_grows_before_onset(paper_run):
 def test_homeostatic_set_point_is_frozen_at_t_h(paper_run):
     sim, h = paper_run
     k_h = int(np.flatnonzero(h.t == T_H)[-1])
-    np.testing.assert_array_equal(sim.M_h[0], h["M"][k_h])
+    np.testing.assert_array_equal(sim.M_h[0, 0], h["M"][k_h])
     # the driving force moved on after t_h (pressure kept rising) but the set point did not
     k = onset_index(h)
-    assert np.max(np.abs(h["M"][k] - sim.M_h[0])) > 1e-2 * np.max(np.abs(sim.M_h))
+    assert np.max(np.abs(h["M"][k] - sim.M_h[0, 0])) > 1e-2 * np.max(np.abs(sim.M_h))
     # the wall force is frozen at force_control_from = t_h
     after = h.t > T_H
     assert np.allclose(h["N"][after], h["N"][k_h], rtol=1e-11, atol=0)

@@ -1,6 +1,7 @@
 """A growth energy whose modulus depends on the deformation (MODEL.md §6: "kappa_g may depend on
 the invariants"): a user's law through the same contract, with nothing changed in the solver."""
 import numpy as np
+import pytest
 from hypothesis import strategies as st
 
 from biogrowth.artery import Artery, Layer
@@ -14,7 +15,8 @@ from test_growth import T_ON, assert_balance, paper_protocol, simulate
 
 
 class StiffeningGrowthEnergy(GrowthEnergy):
-    """``psi = kappa_0/2 (1 + a (I1 - 3)) (g - 1)^2``: growth costs more in a stretched wall."""
+    """``psi = kappa_0/2 (1 + a (I1 - 3)) |g - 1|^2``: growth costs more in a stretched wall (``g`` the
+    growth vector ``(m, points)``, one component for isotropic growth)."""
 
     law = "stiffening-growth-test"
     depends_on_invariants = True
@@ -26,25 +28,26 @@ class StiffeningGrowthEnergy(GrowthEnergy):
         return self.kappa_0 * (1.0 + self.a * (I[0] - 3.0))
 
     def energy(self, g, I):
-        return 0.5 * self._k(I) * (g - 1.0) ** 2
+        return 0.5 * self._k(I) * ((g - 1.0) ** 2).sum(axis=0)
 
     def dg(self, g, I):
         return self._k(I) * (g - 1.0)
 
     def dgdg(self, g, I):
-        return self._k(I) * np.ones_like(g)
+        m = len(g)
+        return self._k(I) * np.eye(m).reshape(m, m, *([1] * (g.ndim - 1))) * np.ones_like(g[0])
 
     def dI(self, g, I):
-        out = np.zeros((9,) + np.shape(g))
-        out[0] = 0.5 * self.kappa_0 * self.a * (g - 1.0) ** 2
+        out = np.zeros((9,) + np.shape(g)[1:])
+        out[0] = 0.5 * self.kappa_0 * self.a * ((g - 1.0) ** 2).sum(axis=0)
         return out
 
     def dIdI(self, g, I):
-        return np.zeros((9, 9) + np.shape(g))
+        return np.zeros((9, 9) + np.shape(g)[1:])
 
     def dgdI(self, g, I):
-        out = np.zeros((9,) + np.shape(g))
-        out[0] = self.kappa_0 * self.a * (g - 1.0)
+        out = np.zeros((len(g), 9) + np.shape(g)[1:])
+        out[:, 0] = self.kappa_0 * self.a * (g - 1.0)
         return out
 
     def parameters(self):
@@ -66,23 +69,24 @@ def layer(kappa_hat=0.0):
                  StiffeningGrowthEnergy(2.0, 0.5, kappa_hat), QuadraticDissipation(30.0), name="media")
 
 
-def test_exact_jacobian_with_an_invariant_dependent_growth_energy():
+@pytest.mark.parametrize("directions", [None, "rtz", "z"])
+def test_exact_jacobian_with_an_invariant_dependent_growth_energy(directions):
     for kappa_hat in (0.0, 0.02):
-        m = Model(Artery([layer(kappa_hat)]), 10)
-        growth = [m.artery.layers[0].growth_energy]
+        m = Model(Artery([layer(kappa_hat)]), 10, directions)
+        growth = m.growth_laws(0.0)
         system = GrowthSystem(m, growth, lambda t: Load(6.7, 0.1, "force", 5.0, 0.0),
-                              np.full(m.grid.size, 1.0), (0.71 ** 2, 1.0))
+                              np.full(m.n_dof, 1.0), (0.71 ** 2, 1.0))
         u = 1.0 + 0.05 * np.sin(np.arange(m.n_dof))
         J = system.rates(u, 1.0, jac=True).jac
         fd = np.empty_like(J)
+        h = 1e-4
         for k in range(m.n_dof):
-            h = 1e-6
-            up, um = u.copy(), u.copy()
-            up[k] += h
-            um[k] -= h
-            fd[:, k] = (system.rates(up, 1.0).udot - system.rates(um, 1.0).udot) / (2 * h)
-        # central differences with h = 1e-6: truncation ~h^2 = 1e-12, rounding and the equilibrium
-        # residual (1e-13) over 2h: the measured FD error is ~1.5e-10 of max|J|; a missing or wrong
+            du = np.zeros(m.n_dof)
+            du[k] = h
+            rate = lambda x: system.rates(u + x * du, 1.0).udot          # noqa: E731
+            fd[:, k] = (8 * (rate(1) - rate(-1)) - (rate(2) - rate(-2))) / (12 * h)
+        # 4th-order central differences with h = 1e-4: truncation ~h^4 = 1e-16, rounding and the
+        # equilibrium residual (1e-13) over h: the measured FD error is ~1e-10 of max|J|; a missing or wrong
         # term of the growth energy's invariant derivatives is O(1e-3) or more
         assert np.max(np.abs(J - fd)) <= 1e-8 * np.max(np.abs(J)), np.max(np.abs(J - fd))
 

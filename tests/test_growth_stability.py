@@ -64,7 +64,7 @@ def test_eigenvalues_match_a_finite_difference_linearisation(case):
     assert st.stable and st.elastic and st.slowest_rate < 0
     assert st.time_scale == pytest.approx(-1.0 / s_fd[0].real, rel=1e-6)
     # the mode shapes are eigenvectors of the linearisation, in g(R)
-    v = st.shapes[0][np.unique(sim.model.dof, return_index=True)[1]]
+    v = st.shapes[0][:, np.unique(sim.model.dof, return_index=True)[1]].ravel()      # its dofs, component-major
     np.testing.assert_allclose(J @ v, st.eigenvalues[0].real * v, atol=1e-5 * scale * np.max(np.abs(v)))
 
 

@@ -181,7 +181,7 @@ def test_log_stretches_match_the_closed_forms(r_i, lam, amp, wave, a1, b1, a2, b
 
     R = np.linspace(R_i, 1.10, 5)[1:]
     r = np.array([radius(x) for x in R])
-    e = log_stretches(R, r, lam, g(R), w2(R))
+    e = log_stretches(R, r, lam, g(R), g(R), w2(R))
     l_r, l_t, l_z = np.exp(e)
     # direct closed forms: a handful of roundings of O(1) numbers
     assert_rounding_close(l_t, r / (R * g(R) * np.exp(w2(R))), l_t, "l_t")

@@ -29,6 +29,7 @@ from biogrowth.artery import Artery, Layer
 from biogrowth.constitutive import HGO, Monoclinic, NeoHookean, QuadraticDissipation, QuadraticGrowthEnergy
 from biogrowth.errors import NoEquilibriumError
 from biogrowth.evolution import GrowthSystem
+from biogrowth.growth_kinematics import growth_kinematics
 from biogrowth.mechanics import Model
 from biogrowth.protocol import Load, Protocol
 from biogrowth.simulation import Simulation
@@ -68,13 +69,15 @@ def monoclinic_layer():
 ARTERIES = {"hgo-two-layers-eigenstrains": two_layer_eigen, "monoclinic": monoclinic_layer}
 
 
-def laws(artery):
-    return [layer.growth_energy for layer in artery]
+def laws(artery, directions=None):
+    """The layers' growth energies bound to the growth kinematics (isotropic by default)."""
+    return [layer.growth_energy.for_growth(growth_kinematics(directions)) for layer in artery]
 
 
 def wavy_g(model, amplitude=0.1, k=8.0):
-    """A smooth non-uniform growth field ``1 + a sin(k R)``."""
-    return 1.0 + amplitude * np.sin(k * model.grid.R)
+    """A smooth non-uniform growth field ``1 + a sin(k R)`` of every growth unknown, ``(m, N)``
+    (each component with its own phase)."""
+    return 1.0 + amplitude * np.sin(k * model.grid.R + np.arange(model.m)[:, None])
 
 
 def stored_energy(model, g, s, lam, growth):
@@ -120,7 +123,7 @@ def test_neo_hookean_inflation_matches_closed_form(lam, fraction):
     artery = neo_hookean_tube()
     m = Model(artery, 12)
     p_i = fraction * limit_pressure(lam)
-    fl = m.solve(np.ones(m.grid.size), Load(p_i, 0.0, "stretch", lam, 0.0), laws(artery), (RI ** 2, 1.0),
+    fl = m.solve(np.ones((1, m.grid.size)), Load(p_i, 0.0, "stretch", lam, 0.0), laws(artery), (RI ** 2, 1.0),
                  time=0.0)
     assert fl.lam == lam
     assert fl.P == pytest.approx(p_i, rel=1e-13)
@@ -148,7 +151,7 @@ def test_limit_pressure_of_neo_hookean_tube(lam):
     artery = neo_hookean_tube()
     m = Model(artery, 10)
     limit = limit_pressure(lam)
-    g = np.ones(m.grid.size)
+    g = np.ones((1, m.grid.size))
     with pytest.raises(NoEquilibriumError) as info:
         m.solve(g, Load(1.001 * limit, 0.0, "stretch", lam, 0.0), laws(artery), (RI ** 2, 1.0), time=7.5)
     err = info.value
@@ -189,7 +192,7 @@ def test_limit_pressure_stops_a_simulation_with_a_clear_error():
 
 def _largest_pressure(m, artery):
     """The largest pressure of the discrete tube under stretch 1 (its pressure-radius maximum)."""
-    g = np.ones(m.grid.size)
+    g = np.ones((1, m.grid.size))
     P = lambda x: m.fields(g, np.exp(x), 1.0, laws(artery), "none").P
     x0 = np.log(RI ** 2)
     res = minimize_scalar(lambda x: -P(x), bracket=(x0, x0 + 1.0), tol=1e-12)
@@ -204,7 +207,7 @@ def test_no_equilibrium_is_claimed_where_the_curve_is_flat_just_above_the_limit(
     artery = neo_hookean_tube()
     m = Model(artery, 8)
     largest, x_max, P = _largest_pressure(m, artery)
-    g = np.ones(m.grid.size)
+    g = np.ones((1, m.grid.size))
     with pytest.raises(NoEquilibriumError):
         m.solve(g, Load(largest * (1 + above), 0.0, "stretch", 1.0, 0.0), laws(artery), (RI ** 2, 1.0), tol=1e-10)
     # just below it the radius returned is the equilibrium's, though the residual alone would allow far more
@@ -233,7 +236,7 @@ def test_wall_force_equals_direct_quadrature_and_tractions(make, lam):
     # dv/dR as MODEL.md §4 defines it, and the radius of §2 from a cumulative quadrature
     E = np.exp(np.concatenate([layer.omega1(m.grid.R[s]) + layer.omega2(m.grid.R[s])
                                for layer, s in zip(artery, m.grid.slices)]))
-    np.testing.assert_allclose(fl.dvdR, m.grid.R * g ** 3 * E, rtol=1e-14)
+    np.testing.assert_allclose(fl.dvdR, m.grid.R * g[0] ** 3 * E, rtol=1e-14)
     # boundary tractions
     assert fl.sigma_rr[0] == pytest.approx(-p_i, rel=1e-12)
     assert abs(fl.sigma_rr[-1]) <= 1e-12 * p_i
@@ -248,7 +251,8 @@ def test_wall_force_equals_direct_quadrature_and_tractions(make, lam):
 def _shear_computed(model, fl):
     """sigma_tz of every layer from the kinematics, never skipped."""
     from biogrowth.kinematics import log_stretches
-    e = log_stretches(model.grid.R, fl.r, fl.lam, fl.g, model.omega2)
+    _, g_t, g_z = model.growth_kinematics.tensor(fl.g)
+    e = log_stretches(model.grid.R, fl.r, fl.lam, g_t, g_z, model.omega2)
     return np.concatenate([kin.shear_stress(fl.local.Wi[:, s], e[:, s])
                            for kin, s in zip(model.kinematics, model.grid.slices)])
 
@@ -358,11 +362,12 @@ def test_driving_force_is_trace_of_stress_over_g(make, mode):
     sigma_zz = sigma_rr + fl.local.tau[1]
     trace = sigma_rr + sigma_tt + sigma_zz
     scale = np.abs(sigma_rr) + np.abs(sigma_tt) + np.abs(sigma_zz) + np.abs(fl.p)
-    assert np.all(np.abs(fl.M - trace / g) <= 1e-12 * scale / g), np.max(np.abs(fl.M - trace / g))
+    g = g[0]
+    assert np.all(np.abs(fl.M[0] - trace / g) <= 1e-12 * scale / g), np.max(np.abs(fl.M[0] - trace / g))
     # and the growth force adds -dpsi/dg = -kappa_g (g - 1)
     kappa = np.concatenate([np.full(s.stop - s.start, layer.growth_energy.kappa_g(0.0))
                             for layer, s in zip(artery, m.grid.slices)])
-    np.testing.assert_allclose(fl.force, fl.M - kappa * (g - 1.0), rtol=1e-14, atol=1e-14 * scale.max())
+    np.testing.assert_allclose(fl.force[0], fl.M[0] - kappa * (g - 1.0), rtol=1e-14, atol=1e-14 * scale.max())
 
 
 # ---------------------------------------------------------------------------------- Jacobian
@@ -376,18 +381,21 @@ def _loads(N_h):
 
 @pytest.mark.parametrize("mode", ["stretch", "force", "closed_end"])
 @pytest.mark.parametrize("kappa_hat", [(0.0, 0.0), (0.01, 0.02), (0.01, 0.0)], ids=["local", "shared", "mixed"])
-def test_growth_jacobian_matches_finite_differences(mode, kappa_hat):
+@pytest.mark.parametrize("directions", [None, "rtz", "t"], ids=["isotropic", "rtz", "t"])
+def test_growth_jacobian_matches_finite_differences(mode, kappa_hat, directions):
+    """The exact Jacobian of the growth rates along the equilibrium (MODEL.md §6, §11) against central
+    differences of the rates, for isotropic and anisotropic growth."""
     artery = two_layer_eigen(*kappa_hat)
-    m = Model(artery, 8)
+    m = Model(artery, 8, directions)
     shared = kappa_hat[0] > 0 and kappa_hat[1] > 0
-    assert m.n_dof == m.grid.size - (1 if shared else 0)
-    gr = laws(artery)
-    home = m.solve(np.ones(m.grid.size), Load(5.36, 0.0, "stretch", 1.0, 0.0), gr, (RI ** 2, 1.0))
+    assert m.n_dof == m.m * (m.grid.size - (1 if shared else 0))
+    gr = laws(artery, directions)
+    home = m.solve(np.ones((m.m, m.grid.size)), Load(5.36, 0.0, "stretch", 1.0, 0.0), gr, (RI ** 2, 1.0))
     load = _loads(home.N)[mode]
     system = GrowthSystem(m, gr, lambda t: load, home.M, (home.s, home.lam))
-    # a non-uniform state: the first node of each degree of freedom sets its value
+    # a non-uniform state: the first node of each degree of freedom sets its value, each component its own
     first = np.unique(m.dof, return_index=True)[1]
-    u = 1.0 + 0.05 * np.sin(7.0 * m.grid.R[first])
+    u = (1.0 + 0.05 * np.sin(7.0 * m.grid.R[first] + np.arange(m.m)[:, None])).ravel()
     t = 10.0
     rates = system.rates(u, t, jac=True)
     J = rates.jac

@@ -41,7 +41,7 @@ def test_opening_angle_is_the_constant_eigenstrain(alpha):
     assert layer.omega2.value == pytest.approx(-math.log(2 * math.pi / (2 * math.pi - a)), rel=1e-14, abs=1e-16)
     assert media(opening_angle=357.5).omega2.value == pytest.approx(math.log(2.5 / 360), rel=1e-14)
     by_omega = media(omega2=layer.omega2.value)
-    g = np.linspace(1.0, 1.2, 16)
+    g = np.linspace(1.0, 1.2, 16)[None]
     fields = [Model(Artery([lay]), 16).fields(g, 0.8, 1.1, [lay.growth_energy], "g") for lay in (layer, by_omega)]
     for name in ("r", "P", "N", "sigma_rr", "p", "M", "P_y", "N_y", "F_y", "F_g"):
         np.testing.assert_array_equal(getattr(fields[0], name), getattr(fields[1], name))
@@ -103,16 +103,16 @@ def test_scene_opening_angle_errors_name_the_key():
 # of r enters: observed ~1e-14..1e-13), pointwise equilibrium by the differentiation matrix to 1e-8.
 # A wrong term in a condition (a missing factor r, a sign) is an O(1) error in them.
 from biogrowth.history import History, State
-from biogrowth.residual import CutState, growth_directions, residual_stress, unloaded
+from biogrowth.residual import CutState, residual_stress, unloaded
 
 
 def _cut(model, g, guess=None):
     cut = CutState(model)
-    return cut, cut.solve(growth_directions(np.atleast_2d(g)), model.growth_laws(0.0), guess)
+    return cut, cut.solve(np.atleast_2d(g)[:, None], model.growth_laws(0.0), guess)
 
 
 def _perturbed(cut, g):
-    return cut.guess(growth_directions(np.atleast_2d(g))) * np.array([0.9, 1.3, 1.1])
+    return cut.guess(np.atleast_2d(g)[:, None]) * np.array([0.9, 1.3, 1.1])
 
 
 @pytest.mark.parametrize("alpha", [0.0, 10.0, 90.0, 160.0, 200.0, 357.5])     # 357.5: near flat (1/k_c = 0.007)
@@ -124,7 +124,7 @@ def test_an_ungrown_layer_returns_its_opening_angle(alpha, layers):
     model = Model(artery, 16)
     g = np.ones(model.grid.size)
     cut, _ = _cut(model, g)
-    sector = cut.solve(growth_directions(g[None]), model.growth_laws(0.0), _perturbed(cut, g)).take(0)
+    sector = cut.solve(g[None, None], model.growth_laws(0.0), _perturbed(cut, g)).take(0)
     assert abs(sector.opening_angle - alpha) <= 1e-11
     # the sector is the stress-free state, with the sector's radii
     assert max(np.abs(getattr(sector, k)).max() for k in ("sigma_rr", "sigma_tt", "sigma_zz")) <= 1e-12
@@ -136,7 +136,7 @@ def test_uniform_isotropic_growth_returns_zero():
     model = Model(Artery([media(), adventitia()]), 16)
     g = np.full(model.grid.size, 1.2)
     cut, sector = _cut(model, g)
-    again = cut.solve(growth_directions(g[None]), model.growth_laws(0.0), _perturbed(cut, g))
+    again = cut.solve(g[None, None], model.growth_laws(0.0), _perturbed(cut, g))
     for s in (sector, again):
         assert abs(s.opening_angle[0]) <= 1e-11
         np.testing.assert_allclose(s.r[0], 1.2 * model.grid.R, rtol=1e-12)
@@ -207,10 +207,11 @@ def test_the_cut_state_is_the_energy_minimum():
     """The three conditions are the stationarity of the stored energy in the unknowns: every
     perturbation of the solution raises it (second order)."""
     model = Model(_two_layer_eigen(), 16)
-    gd = growth_directions(_grown(model, 0.3)[None])
+    g = _grown(model, 0.3)[None, None]
+    gd = np.repeat(g, 3, axis=1)
     cut = CutState(model)
     laws = model.growth_laws(0.0)
-    s = cut.solve(gd, laws)
+    s = cut.solve(g, laws)
     q, lam = s.angle / 360.0, s.lam
     x = np.array([[2.0 * np.log(s.r[0, 0] * q[0]), q[0], lam[0]]])
 
@@ -223,7 +224,7 @@ def test_the_cut_state_is_the_energy_minimum():
         e[0, 1] = 0.5 * np.log(rho2) - np.log(m.grid.R * gd[0, 1]) - m.omega2
         e[0, 2] = np.log(ll / gd[0, 2])
         e[0, 0] = -e[0, 1] - e[0, 2]
-        return m.grid.w @ (m.local(e, gd[:, 0], laws).W[0] * dvdR)
+        return m.grid.w @ (m.local(e, g, laws).W[0] * dvdR)
 
     E0 = energy(x)
     for d in np.eye(3):
@@ -241,7 +242,7 @@ def test_the_jacobian_matches_finite_differences(law):
                                lay.dissipation, lay.omega1, lay.omega2, lay.name) for lay in artery])
     model = Model(artery, 12)
     cut = CutState(model)
-    gd = growth_directions(np.stack([_grown(model, 0.3), _grown(model, -0.1)]))
+    gd = np.stack([_grown(model, 0.3), _grown(model, -0.1)])[:, None]
     laws = model.growth_laws(0.0)
     x = cut.guess(gd) * np.array([1.02, 1.1, 0.97])
     H, scale, _, _, J = cut.residual(gd, x, laws)
@@ -295,19 +296,19 @@ class _SteppingGrowthEnergy(QuadraticGrowthEnergy):
         self.c = c
 
     def energy(self, g, I):
-        return super().energy(g, I) + self.c * (g - 1.0) ** 2 * (I[0] - 3.0)
+        return super().energy(g, I) + self.c * ((g - 1.0) ** 2).sum(axis=0) * (I[0] - 3.0)
 
     def dI(self, g, I):
-        out = np.zeros((9,) + np.shape(g))
-        out[0] = self.c * (g - 1.0) ** 2
+        out = np.zeros((9,) + np.shape(g)[1:])
+        out[0] = self.c * ((g - 1.0) ** 2).sum(axis=0)
         return out
 
     def dIdI(self, g, I):
-        return np.zeros((9, 9) + np.shape(g))
+        return np.zeros((9, 9) + np.shape(g)[1:])
 
     def dgdI(self, g, I):
-        out = np.zeros((9,) + np.shape(g))
-        out[0] = 2.0 * self.c * (g - 1.0)
+        out = np.zeros((len(g), 9) + np.shape(g)[1:])
+        out[:, 0] = 2.0 * self.c * (g - 1.0)
         return out
 
     def breakpoints(self):
@@ -325,7 +326,7 @@ def test_states_on_both_sides_of_a_law_step_use_their_own_laws():
     states = [State({"g": g, "t": t}, {"media": 0.0}, model) for t in (0.5, 1.5, 0.7)]
     angles = bg.opening_angle(states)
     for t, angle in zip((0.5, 1.5, 0.7), angles):
-        expected = CutState(model).solve(growth_directions(g[None]), model.growth_laws(t)).opening_angle[0]
+        expected = CutState(model).solve(g[None, None], model.growth_laws(t)).opening_angle[0]
         assert angle == pytest.approx(expected, abs=1e-11)
     assert abs(angles[1] - angles[0]) > 1e-3 and angles[2] == pytest.approx(angles[0], abs=1e-11)
 

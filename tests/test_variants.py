@@ -138,7 +138,7 @@ def test_a_broken_state_does_not_stop_the_others():
     sim = bg.Simulation([s.artery for s in scs], [s.protocol for s in scs], **scs[0].settings())
     sim.run(12.0)
     m = sim.model
-    g = sim.u[:, m.dof] * 1.01                              # every variant needs a few iterations
+    g = m.growth_of(sim.u) * 1.01                              # every variant needs a few iterations
     loads, laws = sim._loads([12.0], 12.0 + 1e-12), m.growth_laws(12.0)
     assert m.solve_many(g, loads, laws, sim.guess, fallback=False) is not None
     g[1] = 0.2                                               # variant 1 alone is unphysical

@@ -48,8 +48,9 @@ def stack(laws):
     if hasattr(first, "terms"):                     # a sum: stack term by term
         out.terms = tuple(stack(t) for t in zip(*(law.terms for law in laws)))
     else:
-        for name in first.batch_parameters:
-            setattr(out, name, np.array([getattr(law, name) for law in laws], dtype=float))
+        for name in first.batch_parameters:           # scalars (V,); per-component columns (m, 1) -> (m, V)
+            setattr(out, name, np.concatenate([np.atleast_1d(np.asarray(getattr(law, name), dtype=float))
+                                               for law in laws], axis=-1))
     out.variants = len(laws)
     out._expanded = {}
     return out
@@ -67,7 +68,7 @@ def expand(law, reps: int):
             out.terms = tuple(expand(t, reps) for t in law.terms)
         else:
             for name in law.batch_parameters:
-                setattr(out, name, np.repeat(getattr(law, name), reps))
+                setattr(out, name, np.repeat(getattr(law, name), reps, axis=-1))
         out._expanded = {}
         cache[reps] = out
     return cache[reps]

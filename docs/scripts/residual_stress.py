@@ -14,7 +14,7 @@ import time
 import numpy as np
 
 import biogrowth as bg
-from biogrowth.residual import CutState, growth_directions
+from biogrowth.residual import CutState
 from biogrowth.scene import execute, load_scene
 
 SCENES = {
@@ -49,7 +49,7 @@ def row(name):
     times = np.linspace(10.0, 20.0, 2001)
     g = np.array([history.at(t, "g") for t in times])
     model = sim.model
-    angles = CutState(model).solve(growth_directions(g), model.growth_laws(20.0)).opening_angle
+    angles = CutState(model).solve(g[:, None], model.growth_laws(20.0)).opening_angle
     k = int(np.argmax(np.abs(angles - at[10.0])))
     return at[5.0], at[10.0], angles[k], times[k], at[20.0], summary["steady_state"]["opening_angle"]
 

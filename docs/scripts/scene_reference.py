@@ -188,9 +188,19 @@ RULES = [
          "output_times", ("RunModel._output_times",)),
     Rule("RunModel", "`nodes_per_layer` (each count) is a whole number in [{NODES_LO}, {NODES_HI}].",
          _set(("run", "nodes_per_layer"), 2), "nodes_per_layer"),
+    Rule("GrowthModel", "`directions` are distinct (any non-empty subset of `r`, `t`, `z`).",
+         _set(("growth", "directions"), ["r", "r"]), "directions", ("GrowthModel._distinct",)),
     Rule("growth_energy/quadratic", "A `kappa_g` schedule `[[t, value], ...]` has strictly increasing times "
          "and holds each value from its time on (the first one also before it).",
          _set(("layers", 0, "growth_energy", "kappa_g"), [[0.0, 100.0], [0.0, 1.0]]), "kappa_g"),
+    Rule("growth_energy/quadratic", "`kappa_g` and `kappa_hat` per direction (`{{r: .., t: .., z: ..}}`, each a "
+         "number or, for `kappa_g`, a schedule) need `growth.directions` and give exactly the growing directions; "
+         "one number means the same in every growing direction. `kappa_hat` is positive in every growing "
+         "direction or zero in all (MODEL.md §11).",
+         _set(("layers", 0, "growth_energy", "kappa_g"), {"r": 1.0}), "kappa_g"),
+    Rule("dissipation/quadratic", "`K` per direction (`{{r: .., t: .., z: ..}}`) needs `growth.directions` and "
+         "gives exactly the growing directions; one number means the same in every growing direction.",
+         _set(("layers", 0, "dissipation", "K"), {"r": 30.0}), "K"),
 ]
 
 
@@ -241,6 +251,8 @@ def type_text(tp) -> str:
     origin, args = typing.get_origin(tp), typing.get_args(tp)
     if origin is Annotated:
         return type_text(args[0])
+    if origin is typing.Literal:
+        return " / ".join(f"`{a}`" for a in args)
     if origin in (Union, types.UnionType):
         return " or ".join(type_text(a) for a in args if a is not type(None))
     if origin in (list, typing.List):

@@ -211,7 +211,10 @@ def check_stress_free_reference(law):
     I, G, _ = inv.evaluate(np.zeros((3, 1)), second=False)
     W = law.gradient(I)
     s = principal_stress(W, G)
-    scale = np.sum(np.abs(W[:, None, :] * G), axis=(0, 1))
+    # rounding of the terms, and of the invariants themselves (I4 = cos^2 + sin^2 is 1 only to an ulp)
+    # carried into W_i by the Hessian: |W_ij| eps |I_j| (a stiff k1 with k2 = 0 makes it the larger)
+    dW = np.einsum("ijn,jn->in", np.abs(law.hessian(I)), np.abs(I))
+    scale = np.sum((np.abs(W) + dW)[:, None, :] * np.abs(G), axis=(0, 1))
     assert_rounding_close(s - s.mean(axis=0), 0.0, scale, "deviatoric stress at the identity")
 
 
@@ -499,31 +502,49 @@ class ElasticEnergyContract(LawContract):
 
 
 # ----------------------------------------------------------------------------------------
-# growth energy
+# growth energy (MODEL.md §6, §11: a function of the growth vector, (m, points))
 # ----------------------------------------------------------------------------------------
+def growth_kinematics_all():
+    """Every growth kinematics: isotropic, and anisotropic in each non-empty subset of r, t, z."""
+    from itertools import combinations
+
+    from biogrowth.growth_kinematics import Anisotropic, Isotropic
+    subsets = [c for n in (1, 2, 3) for c in combinations("rtz", n)]
+    return [Isotropic()] + [Anisotropic(c) for c in subsets]
+
+
+def growth_vectors(m, n):
+    """``(m, n)`` growth factors."""
+    return st.lists(st.floats(min_value=0.5, max_value=2.0), min_size=m * n, max_size=m * n).map(
+        lambda v: np.array(v, dtype=float).reshape(m, n))
+
+
 def check_growth_derivatives(law, g, I):
-    n = g.shape
-    assert np.shape(law.energy(g, I)) == n
-    assert np.shape(law.dg(g, I)) == n
-    assert np.shape(law.dgdg(g, I)) == n
-    assert np.shape(law.dI(g, I)) == (N_INVARIANTS,) + n
-    assert np.shape(law.dIdI(g, I)) == (N_INVARIANTS, N_INVARIANTS) + n
-    assert np.shape(law.dgdI(g, I)) == (N_INVARIANTS,) + n
-    gg = g[None, :]
-    fd, allowed = central_difference(lambda x: law.energy(x[0], tile_like(I, x)), gg, 0)
-    assert_matches_fd(law.dg(g, I), fd, allowed, "dpsi/dg")
-    fd, allowed = central_difference(lambda x: law.dg(x[0], tile_like(I, x)), gg, 0)
-    assert_matches_fd(law.dgdg(g, I), fd, allowed, "d2psi/dg2")
-    fd, allowed = central_difference(lambda x: law.dI(x[0], tile_like(I, x)), gg, 0)
-    assert_matches_fd(law.dgdI(g, I), fd, allowed, "d(dpsi/dI)/dg")
-    dI, dIdI, dgdI = law.dI(g, I), law.dIdI(g, I), law.dgdI(g, I)
+    """Shapes of every derivative of a growth energy of the vector ``g`` ``(m, n)``, each against a
+    finite difference of the derivative below it (energy -> gradient -> Hessian)."""
+    m, n = g.shape
+    assert np.shape(law.energy(g, I)) == (n,)
+    assert np.shape(law.dg(g, I)) == (m, n)
+    assert np.shape(law.dgdg(g, I)) == (m, m, n)
+    assert np.shape(law.dI(g, I)) == (N_INVARIANTS, n)
+    assert np.shape(law.dIdI(g, I)) == (N_INVARIANTS, N_INVARIANTS, n)
+    assert np.shape(law.dgdI(g, I)) == (m, N_INVARIANTS, n)
+    dg, dgdg, dI, dIdI, dgdI = law.dg(g, I), law.dgdg(g, I), law.dI(g, I), law.dIdI(g, I), law.dgdI(g, I)
+    for k in range(m):
+        fd, allowed = central_difference(lambda x: law.energy(x, tile_like(I, x)), g, k)
+        assert_matches_fd(dg[k], fd, allowed, f"dpsi/dg_{k}")
+        fd, allowed = central_difference(lambda x: law.dg(x, tile_like(I, x)), g, k)
+        assert_matches_fd(dgdg[:, k], fd, allowed, f"d2psi/dg dg_{k}")
+        fd, allowed = central_difference(lambda x: law.dI(x, tile_like(I, x)), g, k)
+        assert_matches_fd(dgdI[k], fd, allowed, f"d(dpsi/dI)/dg_{k}")
+    assert_rounding_close(dgdg, np.swapaxes(dgdg, 0, 1), np.abs(dgdg).max(axis=(0, 1)), "Hessian symmetry")
     for k in range(N_INVARIANTS):
         fd, allowed = central_difference(lambda x: law.energy(tile_like(g, x), x), I, k)
         assert_matches_fd(dI[k], fd, allowed, f"dpsi/dI{k + 1}")
         fd, allowed = central_difference(lambda x: law.dI(tile_like(g, x), x), I, k)
         assert_matches_fd(dIdI[:, k], fd, allowed, f"d(dpsi/dI_i)/dI{k + 1}")
         fd, allowed = central_difference(lambda x: law.dg(tile_like(g, x), x), I, k)
-        assert_matches_fd(dgdI[k], fd, allowed, f"d(dpsi/dg)/dI{k + 1}")
+        assert_matches_fd(dgdI[:, k], fd, allowed, f"d(dpsi/dg)/dI{k + 1}")
     if not law.depends_on_invariants:
         assert not np.any(dI) and not np.any(dIdI) and not np.any(dgdI), \
             "depends_on_invariants is False but an I-derivative is non-zero"
@@ -534,17 +555,18 @@ def _same_law(a, b, g, I):
         np.testing.assert_array_equal(getattr(a, name)(g, I), getattr(b, name)(g, I),
                                       err_msg=f"frozen laws differ in {name}")
     assert a.kappa_hat == b.kappa_hat
+    np.testing.assert_array_equal(a.gradient_moduli, b.gradient_moduli)
 
 
 def check_frozen(law, t, g, I):
-    """``frozen(t)`` is constant in time, keeps ``kappa_hat`` and is the same law on each
-    interval ``[b_k, b_{k+1})`` between breakpoints."""
+    """``frozen(t)`` is constant in time, keeps ``kappa_hat`` and its binding, and is the same law on
+    each interval ``[b_k, b_{k+1})`` between breakpoints."""
     bps = list(law.breakpoints())
     assert all(np.isfinite(bps)), bps
     assert all(b > a for a, b in zip(bps, bps[1:])), f"breakpoints must increase: {bps}"
     f = law.frozen(t)
     assert f.breakpoints() == [], "a frozen law must not step again"
-    assert f.kappa_hat == law.kappa_hat
+    assert f.kappa_hat == law.kappa_hat and f.kinematics == law.kinematics
     _same_law(f.frozen(t + 1e3), f, g, I)          # frozen is frozen
     edges = [-np.inf] + bps + [np.inf]
     k = int(np.searchsorted(bps, t, side="right"))  # t in [edges[k], edges[k+1])
@@ -565,35 +587,48 @@ def check_frozen(law, t, g, I):
         _same_law(f, law, g, I)
 
 
-class GrowthEnergyContract(LawContract):
+class _BoundContract(LawContract):
+    """A law bound to a growth kinematics drawn from all of them (isotropic, every set of
+    directions). ``make_law`` may read ``self.growth`` (the kinematics drawn) to give parameters per
+    direction."""
+
+    growth = None
+
+    def bound_law(self, data):
+        self.growth = data.draw(st.sampled_from(growth_kinematics_all()), label="kinematics")
+        return self.make_law(data).for_growth(self.growth)
+
+
+class GrowthEnergyContract(_BoundContract):
     def points(self, data):
         e = data.draw(incompressible_log_stretches())
         I = CylindricalInvariants(data.draw(fibre_angles())).invariants(e)
-        return data.draw(growth_factors(e.shape[1])), I
+        return data.draw(growth_vectors(self.growth.m, e.shape[1])), I
 
     @contract()
     def contract_derivatives_match_energy(self, data):
-        law = self.make_law(data)
+        law = self.bound_law(data)
         g, I = self.points(data)
         check_growth_derivatives(law, g, I)
 
     @contract()
     def contract_batches_over_variants(self, data):
         """Frozen and stacked with laws of its structure, the law evaluates every variant in one call."""
-        law = self.make_law(data)
-        laws = [lw.frozen(0.0) for lw in batch_of(law, lambda: self.make_law(data))]
+        law = self.bound_law(data)
+        laws = [lw.frozen(0.0) for lw in batch_of(law, lambda: self.make_law(data).for_growth(self.growth))]
         pts = [self.points(data) for _ in laws]
-        n = min(len(g) for g, _ in pts)
-        points = [np.vstack([g[None, :n], I[:, :n]]) for g, I in pts]
+        n = min(g.shape[1] for g, _ in pts)
+        m = self.growth.m
+        points = [np.vstack([g[:, :n], I[:, :n]]) for g, I in pts]
 
         def evaluate(lw, p):
-            g, I = p[0], p[1:]
+            g, I = p[:m], p[m:]
             return (lw.energy(g, I), lw.dg(g, I), lw.dgdg(g, I), lw.dI(g, I), lw.dIdI(g, I), lw.dgdI(g, I))
         check_batch(laws, evaluate, points)
 
     @contract(t=st.floats(min_value=-50.0, max_value=100.0))
     def contract_frozen_respects_breakpoints(self, data, t):
-        law = self.make_law(data)
+        law = self.bound_law(data)
         g, I = self.points(data)
         check_frozen(law, t, g, I)
         for b in law.breakpoints():                # exactly at and just around each step
@@ -602,22 +637,23 @@ class GrowthEnergyContract(LawContract):
 
     @contract()
     def contract_frozen_derivatives(self, data):
-        law = self.make_law(data)
+        law = self.bound_law(data)
         g, I = self.points(data)
         t = data.draw(st.sampled_from([0.0] + list(law.breakpoints())), label="t")
         check_growth_derivatives(law.frozen(t), g, I)
 
 
 # ----------------------------------------------------------------------------------------
-# dissipation potential
+# dissipation potential (MODEL.md §6-7, §11: a function of the rate of the growth vector)
 # ----------------------------------------------------------------------------------------
-def rates():
+def rates(m):
     r = st.floats(min_value=-1e3, max_value=1e3, allow_nan=False, allow_infinity=False)
-    return st.lists(r, min_size=1, max_size=6).map(lambda v: np.array(v, dtype=float))
+    return st.integers(1, 6).flatmap(lambda n: st.lists(r, min_size=m * n, max_size=m * n)).map(
+        lambda v: np.array(v, dtype=float).reshape(m, -1))
 
 
-def check_dissipation_origin(phi):
-    z = np.zeros(3)
+def check_dissipation_origin(phi, m):
+    z = np.zeros((m, 3))
     assert np.all(phi.potential(z) == 0), "phi(0) must be 0"
     assert np.all(phi.force(z) == 0), "phi'(0) must be 0"
     assert np.all(phi.dissipation(z) == 0)
@@ -625,11 +661,12 @@ def check_dissipation_origin(phi):
 
 def check_dissipation_positive(phi, x):
     d = phi.dissipation(x)
-    assert np.shape(d) == np.shape(x)
-    np.testing.assert_array_equal(d, phi.force(x) * x)
+    assert np.shape(d) == np.shape(x)[1:]
+    np.testing.assert_array_equal(d, (phi.force(x) * x).sum(axis=0))
     assert np.all(d >= 0), f"negative dissipation {d} at rates {x}"
     assert np.all(phi.potential(x) >= 0), "phi must be non-negative (convex, minimum 0 at 0)"
-    assert np.all(phi.stiffness(x) > 0), "phi'' must be positive"
+    K = np.moveaxis(phi.stiffness(x), -1, 0)
+    assert np.all(np.linalg.eigvalsh(0.5 * (K + np.swapaxes(K, 1, 2))) > 0), "phi'' must be positive definite"
 
 
 def check_convexity(phi, x, y, a):
@@ -641,37 +678,48 @@ def check_convexity(phi, x, y, a):
 
 
 def check_dissipation_derivatives(phi, x):
-    fd, allowed = central_difference(lambda y: phi.potential(y[0]), x[None, :], 0)
-    assert_matches_fd(phi.force(x), fd, allowed, "phi' vs FD of phi")
-    fd, allowed = central_difference(lambda y: phi.force(y[0]), x[None, :], 0)
-    assert_matches_fd(phi.stiffness(x), fd, allowed, "phi'' vs FD of phi'")
+    K = phi.stiffness(x)
+    for k in range(x.shape[0]):
+        fd, allowed = central_difference(lambda y: phi.potential(y), x, k)
+        assert_matches_fd(phi.force(x)[k], fd, allowed, f"phi'_{k} vs FD of phi")
+        fd, allowed = central_difference(lambda y: phi.force(y), x, k)
+        assert_matches_fd(K[:, k], fd, allowed, f"phi''[:, {k}] vs FD of phi'")
+    assert_rounding_close(K, np.swapaxes(K, 0, 1), np.abs(K).max(axis=(0, 1)), "phi'' symmetry")
 
 
-class DissipationContract(LawContract):
+class DissipationContract(_BoundContract):
+    def rates(self, data):
+        return data.draw(rates(self.growth.m), label="rates")
+
     @contract()
     def contract_origin(self, data):
-        check_dissipation_origin(self.make_law(data))
+        check_dissipation_origin(self.bound_law(data), self.growth.m)
 
-    @contract(x=rates())
-    def contract_positive_dissipation(self, data, x):
-        check_dissipation_positive(self.make_law(data), x)
+    @contract()
+    def contract_positive_dissipation(self, data):
+        law = self.bound_law(data)
+        check_dissipation_positive(law, self.rates(data))
 
-    @contract(x=rates(), y=rates(), a=st.floats(0.0, 1.0))
-    def contract_convex(self, data, x, y, a):
-        m = min(x.size, y.size)
-        check_convexity(self.make_law(data), x[:m], y[:m], a)
+    @contract(a=st.floats(0.0, 1.0))
+    def contract_convex(self, data, a):
+        law = self.bound_law(data)
+        x, y = self.rates(data), self.rates(data)
+        n = min(x.shape[1], y.shape[1])
+        check_convexity(law, x[:, :n], y[:, :n], a)
 
-    @contract(x=rates())
-    def contract_batches_over_variants(self, data, x):
+    @contract()
+    def contract_batches_over_variants(self, data):
         """Stacked with laws of its structure, the law evaluates every variant in one call."""
-        law = self.make_law(data)
-        laws = batch_of(law, lambda: self.make_law(data))
+        law = self.bound_law(data)
+        x = self.rates(data)
+        laws = batch_of(law, lambda: self.make_law(data).for_growth(self.growth))
         check_batch(laws, lambda lw, r: (lw.potential(r), lw.force(r), lw.stiffness(r), lw.dissipation(r)),
                     [x * (1 + v) for v in range(len(laws))])
 
-    @contract(x=rates())
-    def contract_force_and_stiffness_match_potential(self, data, x):
-        check_dissipation_derivatives(self.make_law(data), x)
+    @contract()
+    def contract_force_and_stiffness_match_potential(self, data):
+        law = self.bound_law(data)
+        check_dissipation_derivatives(law, self.rates(data))
 
 
 # ----------------------------------------------------------------------------------------

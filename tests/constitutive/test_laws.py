@@ -13,6 +13,8 @@ from biogrowth.constitutive.monoclinic import HESSIAN_STEP, Invariants
 from biogrowth.errors import InvalidInputError
 from biogrowth.kinematics import CylindricalInvariants
 
+from biogrowth.growth_kinematics import Anisotropic, Isotropic
+
 from .contract import (CONTRACT_SETTINGS, EPS, DissipationContract, EigenstrainContract,
                        ElasticEnergyContract, GrowthEnergyContract, compressible_log_stretches,
                        fibre_angles, growth_factors, incompressible_log_stretches)
@@ -335,27 +337,60 @@ class TestElasticSum(ElasticEnergyContract):
 # ----------------------------------------------------------------------------------------
 # growth energies
 # ----------------------------------------------------------------------------------------
+def per_direction(data, growth, draw, label):
+    """One value, or (anisotropic growth, when drawn so) one per growing direction."""
+    if growth is not None and not growth.isotropic and data.draw(st.booleans(), label=f"{label} per direction"):
+        return {d: data.draw(draw, label=f"{label}.{d}") for d in growth.components}
+    return data.draw(draw, label=label)
+
+
 class TestQuadraticGrowthConstant(GrowthEnergyContract):
     law_class = QuadraticGrowthEnergy
 
     def make_law(self, data):
-        return QuadraticGrowthEnergy(data.draw(modulus(1e3), label="kappa_g"),
-                                     data.draw(modulus(1.0), label="kappa_hat"))
+        # kappa_hat positive in every growing direction or zero in all (MODEL.md §11)
+        on = data.draw(st.booleans(), label="gradient term")
+        return QuadraticGrowthEnergy(per_direction(data, self.growth, modulus(1e3), "kappa_g"),
+                                     per_direction(data, self.growth, floats(1e-6, 1.0), "kappa_hat") if on else 0.0)
 
     @CONTRACT_SETTINGS
     @given(k=floats(0.0, 1e3), g=growth_factors(3))
     def test_values(self, k, g):
-        law = QuadraticGrowthEnergy(k)
-        I = np.ones((9, 3))
-        np.testing.assert_array_equal(law.energy(g, I), 0.5 * k * (g - 1.0) ** 2)
+        """Isotropic: Part I's ``kappa_g/2 (g-1)^2``, one component."""
+        law = QuadraticGrowthEnergy(k).for_growth(Isotropic())
+        I, g = np.ones((9, 3)), g[None]
+        np.testing.assert_array_equal(law.energy(g, I), 0.5 * k * (g[0] - 1.0) ** 2)
         np.testing.assert_array_equal(law.dg(g, I), k * (g - 1.0))
-        np.testing.assert_array_equal(law.dgdg(g, I), np.full(3, k))
-        assert law.energy(np.ones(3), I).tolist() == [0.0] * 3
+        np.testing.assert_array_equal(law.dgdg(g, I), np.full((1, 1, 3), k))
+        assert law.energy(np.ones((1, 3)), I).tolist() == [0.0] * 3
         assert law.breakpoints() == [] and law.frozen(7.0) is law
         assert not law.depends_on_invariants and law.kappa_hat == 0.0
 
+    def test_per_direction(self):
+        """``sum_a kappa_a/2 (g_a - 1)^2`` (MODEL.md §11), each modulus with its direction; one number
+        means the same in every growing direction."""
+        g, I = np.array([[1.1, 0.9], [1.2, 1.0]]), np.ones((9, 2))
+        law = QuadraticGrowthEnergy({"r": 2.0, "z": 5.0}, kappa_hat={"r": 0.1, "z": 0.3}).for_growth(
+            Anisotropic(["z", "r"]))
+        np.testing.assert_allclose(law.energy(g, I), 0.5 * (2.0 * (g[0] - 1) ** 2 + 5.0 * (g[1] - 1) ** 2))
+        np.testing.assert_allclose(law.dgdg(g, I)[:, :, 0], np.diag([2.0, 5.0]))
+        np.testing.assert_array_equal(law.gradient_moduli[:, 0], [0.1, 0.3])
+        same = QuadraticGrowthEnergy(3.0).for_growth(Anisotropic("rz"))
+        np.testing.assert_allclose(same.dg(g, I), 3.0 * (g - 1.0))
+        assert QuadraticGrowthEnergy({"t": 1.0}).parameters() == {"kappa_g": {"t": 1.0}, "kappa_hat": 0.0}
+
+    @pytest.mark.parametrize("args, growth, match", [
+        (({"r": 1.0},), Isotropic(), "isotropic"),
+        (({"r": 1.0},), Anisotropic("rt"), "no value for the growing direction.* t"),
+        (({"r": 1.0, "t": 1.0, "z": 1.0},), Anisotropic("rt"), "direction.* z that do not grow"),
+        ((1.0, {"r": 1.0, "t": 0.0}), Anisotropic("rt"), "positive in every growing direction or zero in all"),
+    ])
+    def test_rejects_parameters_that_do_not_fit_the_kinematics(self, args, growth, match):
+        with pytest.raises(InvalidInputError, match=match):
+            QuadraticGrowthEnergy(*args).for_growth(growth)
+
     @pytest.mark.parametrize("args", [(-0.1,), (0.1, -1.0), (0.1, np.inf), ([[0, 0.1], [5, -1]],),
-                                      ([[5, 0.1], [5, 0.2]],), ([],)])
+                                      ([[5, 0.1], [5, 0.2]],), ([],), ({"x": 1.0},), ({},), ({"r": -1.0},)])
     def test_rejects_bad_parameters(self, args):
         with pytest.raises(InvalidInputError):
             QuadraticGrowthEnergy(*args)
@@ -365,25 +400,37 @@ class TestQuadraticGrowthSchedule(GrowthEnergyContract):
     law_class = QuadraticGrowthEnergy
 
     def make_law(self, data):
-        times = data.draw(st.lists(floats(-10.0, 50.0), min_size=1, max_size=4, unique=True),
-                          label="times")
-        values = data.draw(st.lists(modulus(1e3), min_size=len(times),
-                                    max_size=len(times)), label="values")
-        return QuadraticGrowthEnergy([[t, v] for t, v in zip(sorted(times), values)],
-                                     data.draw(modulus(1.0), label="kappa_hat"))
+        def schedule():
+            times = data.draw(st.lists(floats(-10.0, 50.0), min_size=1, max_size=4, unique=True),
+                              label="times")
+            values = data.draw(st.lists(modulus(1e3), min_size=len(times),
+                                        max_size=len(times)), label="values")
+            return [[t, v] for t, v in zip(sorted(times), values)]
+        per = not self.growth.isotropic and data.draw(st.booleans(), label="per direction")
+        kappa = {d: schedule() for d in self.growth.components} if per else schedule()
+        return QuadraticGrowthEnergy(kappa, data.draw(modulus(1.0), label="kappa_hat"))
 
     def test_paper_step(self):
         """kappa_g = 0.1 until t = 20, then 0.001 (MODEL.md §10: a step at fixed load)."""
-        law = QuadraticGrowthEnergy([[0, 0.1], [20, 0.001]], kappa_hat=0.5)
+        law = QuadraticGrowthEnergy([[0, 0.1], [20, 0.001]], kappa_hat=0.5).for_growth(Isotropic())
         assert law.breakpoints() == [20.0]
-        g, I = np.array([0.9, 1.0, 1.3]), np.ones((9, 3))
+        g, I = np.array([[0.9, 1.0, 1.3]]), np.ones((9, 3))
         for t, k in [(-1.0, 0.1), (0.0, 0.1), (19.999999, 0.1), (20.0, 0.001), (1e6, 0.001)]:
             f = law.frozen(t)
             np.testing.assert_allclose(f.dg(g, I), k * (g - 1.0), rtol=1e-15)
-            np.testing.assert_allclose(f.energy(g, I), 0.5 * k * (g - 1.0) ** 2, rtol=1e-15)
+            np.testing.assert_allclose(f.energy(g, I), 0.5 * k * (g[0] - 1.0) ** 2, rtol=1e-15)
             assert f.kappa_hat == 0.5 and f.breakpoints() == []
         assert law.parameters() == {"kappa_g": [[0.0, 0.1], [20.0, 0.001]], "kappa_hat": 0.5}
         assert QuadraticGrowthEnergy(law.parameters()["kappa_g"]).breakpoints() == [20.0]
+
+    def test_steps_per_direction(self):
+        """Schedules per direction step at the union of their times, each direction at its own."""
+        law = QuadraticGrowthEnergy({"r": [[0, 1.0], [5, 2.0]], "t": [[0, 3.0], [8, 4.0]]}).for_growth(
+            Anisotropic("rt"))
+        assert law.breakpoints() == [5.0, 8.0]
+        g, I = np.full((2, 1), 2.0), np.ones((9, 1))
+        assert law.frozen(6.0).dg(g, I)[:, 0].tolist() == [2.0, 3.0]
+        assert law.frozen(9.0).dg(g, I)[:, 0].tolist() == [2.0, 4.0]
 
     def test_schedule(self):
         s = Schedule([[0, 1.0], [2, 3.0], [5, 4.0]])
@@ -399,18 +446,27 @@ class TestQuadraticDissipation(DissipationContract):
     law_class = QuadraticDissipation
 
     def make_law(self, data):
-        return QuadraticDissipation(data.draw(floats(1e-6, 1e6), label="K"))
+        return QuadraticDissipation(per_direction(data, self.growth, floats(1e-6, 1e6), "K"))
 
     def test_values(self):
-        phi = QuadraticDissipation(0.03)
-        x = np.array([-2.0, 0.0, 3.0])
-        np.testing.assert_allclose(phi.potential(x), 0.015 * x ** 2, rtol=1e-15)
+        phi = QuadraticDissipation(0.03).for_growth(Isotropic())
+        x = np.array([[-2.0, 0.0, 3.0]])
+        np.testing.assert_allclose(phi.potential(x), 0.015 * x[0] ** 2, rtol=1e-15)
         np.testing.assert_allclose(phi.force(x), 0.03 * x, rtol=1e-15)
-        np.testing.assert_allclose(phi.dissipation(x), 0.03 * x ** 2, rtol=1e-15)
-        assert phi.stiffness(x).tolist() == [0.03] * 3
+        np.testing.assert_allclose(phi.dissipation(x), 0.03 * x[0] ** 2, rtol=1e-15)
+        assert phi.stiffness(x).tolist() == [[[0.03] * 3]]
         assert phi.parameters() == {"K": 0.03}
 
-    @pytest.mark.parametrize("K", [0.0, -1.0, np.nan, np.inf])
+    def test_per_direction(self):
+        """``phi = 1/2 gdot . K gdot`` with a diagonal ``K`` (MODEL.md §11)."""
+        phi = QuadraticDissipation({"r": 1.0, "t": 4.0}).for_growth(Anisotropic("tr"))
+        x = np.array([[1.0], [2.0]])
+        assert phi.potential(x).tolist() == [0.5 * (1.0 + 16.0)]
+        np.testing.assert_array_equal(phi.quadratic_modulus[:, 0], [1.0, 4.0])
+        with pytest.raises(InvalidInputError, match="isotropic"):
+            QuadraticDissipation({"r": 1.0}).for_growth(Isotropic())
+
+    @pytest.mark.parametrize("K", [0.0, -1.0, np.nan, np.inf, {"r": 0.0}, {"q": 1.0}])
     def test_rejects_bad_K(self, K):
         with pytest.raises(InvalidInputError, match="K"):
             QuadraticDissipation(K)

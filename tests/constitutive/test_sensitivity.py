@@ -6,6 +6,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from biogrowth.growth_kinematics import Anisotropic, Isotropic
+
 import biogrowth.kinematics as kin
 from biogrowth.constitutive import (HGO, ConstantEigenstrain, NeoHookean, QuadraticDissipation,
                                     QuadraticGrowthEnergy)
@@ -174,28 +176,44 @@ class GrowthDgOff(QuadraticGrowthEnergy):
         return super().dg(g, I) * (1 + 1e-4)
 
 
+class GrowthCrossTermForgotten(QuadraticGrowthEnergy):
+    """A coupling ``c/2 (g_0 - 1)(g_1 - 1)`` in the energy and gradient, but not in the Hessian."""
+
+    def energy(self, g, I):
+        return super().energy(g, I) + 0.5 * (g[0] - 1) * (g[1] - 1)
+
+    def dg(self, g, I):
+        return super().dg(g, I) + 0.5 * (g[::-1] - 1)
+
+
 class GrowthLeftContinuous(QuadraticGrowthEnergy):
     """Uses the value *before* a breakpoint at the breakpoint itself."""
 
     def frozen(self, t):
-        return QuadraticGrowthEnergy(self.kappa_g(np.nextafter(t, -np.inf)), self.kappa_hat)
+        return QuadraticGrowthEnergy(self.kappa_g(np.nextafter(t, -np.inf)), self.kappa_hat).for_growth(
+            self.kinematics)
 
 
 class GrowthForgetsKappaHat(QuadraticGrowthEnergy):
     def frozen(self, t):
-        return QuadraticGrowthEnergy(self.kappa_g(t), 0.0)
+        return QuadraticGrowthEnergy(self.kappa_g(t), 0.0).for_growth(self.kinematics)
 
 
 def test_wrong_growth_law_is_caught():
-    I = invariants(hgo())
+    I, g = invariants(hgo()), G[None]
+    iso = Isotropic()
     with pytest.raises(AssertionError, match="dpsi/dg"):
-        c.check_growth_derivatives(GrowthDgOff(0.1), G, I)
-    law = GrowthLeftContinuous([[0, 0.1], [20, 0.001]])
+        c.check_growth_derivatives(GrowthDgOff(0.1).for_growth(iso), g, I)
+    two = np.stack([G, G[::-1]])
+    with pytest.raises(AssertionError, match="d2psi/dg dg"):
+        c.check_growth_derivatives(GrowthCrossTermForgotten(0.1).for_growth(Anisotropic("rt")), two, I)
+    law = GrowthLeftContinuous([[0, 0.1], [20, 0.001]]).for_growth(iso)
     with pytest.raises(AssertionError, match="frozen laws differ"):
-        c.check_frozen(law, 20.0, G, I)
+        c.check_frozen(law, 20.0, g, I)
     with pytest.raises(AssertionError):
-        c.check_frozen(GrowthForgetsKappaHat([[0, 0.1], [20, 0.001]], 0.5), 3.0, G, I)
-    c.check_frozen(QuadraticGrowthEnergy([[0, 0.1], [20, 0.001]], 0.5), 20.0, G, I)
+        c.check_frozen(GrowthForgetsKappaHat([[0, 0.1], [20, 0.001]], 0.5).for_growth(iso), 3.0, g, I)
+    c.check_frozen(QuadraticGrowthEnergy([[0, 0.1], [20, 0.001]], 0.5).for_growth(iso), 20.0, g, I)
+    c.check_growth_derivatives(QuadraticGrowthEnergy(0.1).for_growth(Anisotropic("rt")), two, I)
 
 
 class NegativeDissipation(QuadraticDissipation):
@@ -205,15 +223,15 @@ class NegativeDissipation(QuadraticDissipation):
 
 class NonConvex(QuadraticDissipation):
     def potential(self, rate):
-        return 0.5 * self.K * np.square(rate) - np.square(np.square(rate))
+        return super().potential(rate) - np.square(np.square(rate)).sum(axis=0)
 
 
 class OffsetForce(QuadraticDissipation):
     def potential(self, rate):
-        return 0.5 * self.K * (np.square(rate - 1.0) - 1.0)
+        return 0.5 * (self.moduli * (np.square(rate - 1.0) - 1.0)).sum(axis=0)
 
     def force(self, rate):
-        return self.K * (np.asarray(rate) - 1.0)
+        return self.moduli * (np.asarray(rate) - 1.0)
 
 
 class ForceOff(QuadraticDissipation):
@@ -221,16 +239,27 @@ class ForceOff(QuadraticDissipation):
         return super().force(rate) * (1 + 1e-4)
 
 
+class StiffnessNotSymmetric(QuadraticDissipation):
+    def stiffness(self, rate):
+        out = super().stiffness(rate)
+        out[0, 1] += 1e-3
+        return out
+
+
 def test_wrong_dissipation_is_caught():
-    x = np.array([-3.0, 0.5, 2.0])
+    iso, two = Isotropic(), Anisotropic("rz")
+    x = np.array([[-3.0, 0.5, 2.0]])
     with pytest.raises(AssertionError, match="negative dissipation"):
-        c.check_dissipation_positive(NegativeDissipation(1.0), x)
+        c.check_dissipation_positive(NegativeDissipation(1.0).for_growth(iso), x)
     with pytest.raises(AssertionError, match="not convex"):
-        c.check_convexity(NonConvex(1.0), np.array([-2.0]), np.array([2.0]), 0.5)
+        c.check_convexity(NonConvex(1.0).for_growth(iso), np.array([[-2.0]]), np.array([[2.0]]), 0.5)
     with pytest.raises(AssertionError, match="phi'"):
-        c.check_dissipation_origin(OffsetForce(1.0))
-    with pytest.raises(AssertionError, match="phi' vs FD"):
-        c.check_dissipation_derivatives(ForceOff(1.0), x)
+        c.check_dissipation_origin(OffsetForce(1.0).for_growth(iso), 1)
+    with pytest.raises(AssertionError, match="phi'_0 vs FD"):
+        c.check_dissipation_derivatives(ForceOff(1.0).for_growth(iso), x)
+    with pytest.raises(AssertionError, match="phi''"):
+        c.check_dissipation_derivatives(StiffnessNotSymmetric(1.0).for_growth(two), np.vstack([x, -x]))
+    c.check_dissipation_derivatives(QuadraticDissipation(1.0).for_growth(two), np.vstack([x, -x]))
 
 
 class LyingZero(ConstantEigenstrain):
