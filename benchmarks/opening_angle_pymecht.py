@@ -45,7 +45,7 @@ def biogrowth_curve(names, lam):
               for name, (a, b, mu, k1, k2, gam) in ((n, LAYERS[n]) for n in names)]
     model = Model(bg.Artery(layers), NODES)
     laws = model.growth_laws(0.0)
-    g = np.ones(model.grid.size)
+    g = np.ones((1, model.grid.size))           # the growth unknowns (isotropic: one per node)
     guess, out = (layers[0].inner_radius ** 2, lam), []
     for p in PRESSURES:
         fl = model.solve(g, Load(p, 0.0, "stretch", lam, 0.0), laws, guess)

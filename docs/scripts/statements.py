@@ -116,7 +116,7 @@ Ri = art.inner_radius
 
 
 def ri_at(p):
-    fl = model.solve(np.ones(model.grid.size), Load(p, 0.0, "stretch", 1.0, 0.0),
+    fl = model.solve(np.ones((1, model.grid.size)), Load(p, 0.0, "stretch", 1.0, 0.0),
                      [layer.growth_energy for layer in art], (Ri ** 2, 1.0))
     return fl.r_i
 
