@@ -26,7 +26,7 @@ import traceback
 import warnings
 from pathlib import Path
 
-from .errors import BiogrowthError, InvalidInputError, one_line
+from .errors import BiogrowthError, InvalidInputError, integer_text, one_line, short_repr
 from .files import OutputFolder
 
 #: what a successful run writes, in the order written (summary.json last: it marks a complete run)
@@ -212,7 +212,10 @@ def build_parser():
 def _parse_value(text: str):
     text = text.strip()
     if re.fullmatch(r"[-+]?\d+", text):
-        return int(text)
+        try:
+            return integer_text(text)
+        except ValueError as err:
+            raise InvalidInputError(f"a parameter value {short_repr(text, 40)}: {err}") from None
     try:
         x = float(text)
     except ValueError:

@@ -18,6 +18,7 @@ import itertools
 import math
 import numbers
 import reprlib
+import sys
 
 
 class BiogrowthError(Exception):
@@ -189,6 +190,25 @@ def check_integer(value, key, *, lo=None, hi=None, hint="") -> int:
             f">= {lo}" if lo is not None else f"<= {hi}")
         raise InvalidInputError(f"{key} must be {span}; got {short_repr(n)}{'; ' + hint if hint else ''}", key=key)
     return n
+
+
+#: an integer written with more digits than this is beyond every finite number (|x| <= 1.8e308)
+MAX_DIGITS = 400
+
+
+def integer_text(text) -> int:
+    """The integer written ``text`` (decimal, ``0o`` octal or ``0x`` hex, with a sign), refusing one
+    beyond every finite number before it is converted (Python refuses 4,300 digits with a ValueError
+    that names no key): a ValueError saying so, for the reader to place."""
+    digits = text.strip().lstrip("+-")
+    beyond = ValueError(f"a {len(digits)}-digit integer is beyond the range of numbers (|x| <= 1.8e308)")
+    if len(digits) > MAX_DIGITS:
+        raise beyond
+    base = {"0o": 8, "0x": 16}.get(digits[:2], 10)
+    value = int(digits[2:] if base != 10 else digits, base) * (-1 if text.strip().startswith("-") else 1)
+    if abs(value) > sys.float_info.max:
+        raise beyond
+    return value
 
 
 def check_bool(value, key) -> bool:

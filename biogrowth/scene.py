@@ -12,7 +12,6 @@ import json
 import os
 import re
 import stat
-import sys
 from importlib import resources
 from pathlib import Path
 from typing import Literal, Annotated, Union
@@ -24,8 +23,8 @@ from pydantic import (BaseModel, BeforeValidator, ConfigDict, Discriminator, Fie
 
 from .artery import MAX_LAYERS, Artery, Layer, check_name
 from .growth_kinematics import DIRECTIONS, growth_kinematics
-from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, key_path,
-                     one_line, plain, short_repr)
+from .errors import (BiogrowthError, InvalidInputError, SolverError, is_bool, check_integer, integer_text,
+                     key_path, one_line, plain, short_repr)
 from .export import summary_units
 from .mechanics import bind_growth_laws
 from .registry import build_law, law_to_scene, problems, problems_of, pydantic_errors, suggest
@@ -411,28 +410,11 @@ _FIRST = {"null": "~nN", "bool": "tTfF", "int": "-+0123456789", "float": "-+.012
 _PATTERNS = {kind: re.compile(rf"(?:{rx})\Z") for kind, rx in _CORE.items()}
 #: the tags a scene may carry (explicitly or resolved): the core schema's
 _ALLOWED_TAGS = {f"tag:yaml.org,2002:{kind}" for kind in ("str", "map", "seq", *_CORE)}
-#: an integer with more digits than this is beyond every finite number (|x| <= 1.8e308) without parsing it
-_MAX_DIGITS = 400
-
-
 class _Refused(yaml.constructor.ConstructorError):
     """A scene's YAML that is well formed but breaks a rule of the scene reader (a tag, a key twice)."""
 
     def __init__(self, problem, node):
         super().__init__(None, None, problem, node.start_mark)
-
-
-def _integer(text, where=None):
-    """``text`` (decimal, ``0o`` octal or ``0x`` hex) as an int, refusing one beyond every finite number."""
-    digits = text.lstrip("+-")
-    big = ValueError(f"a {len(digits)}-digit integer is beyond the range of numbers (|x| <= 1.8e308)")
-    if len(digits) > _MAX_DIGITS:
-        raise big
-    base = {"0o": 8, "0x": 16}.get(digits[:2], 10)
-    value = int(digits[2:] if base != 10 else digits, base) * (-1 if text.startswith("-") else 1)
-    if abs(value) > sys.float_info.max:
-        raise big
-    return value
 
 
 class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
@@ -475,7 +457,7 @@ class _Loader(getattr(yaml, "CSafeLoader", yaml.SafeLoader)):
 
     def construct_yaml_int(self, node):
         try:
-            return _integer(self._core(node, "int"))
+            return integer_text(self._core(node, "int"))
         except ValueError as err:
             raise _Refused(str(err), node) from None
 
@@ -538,7 +520,7 @@ def _json(text: str, label: str):
 
     def integer(digits):
         try:
-            return _integer(digits)
+            return integer_text(digits)
         except ValueError as err:
             line = text.count("\n", 0, text.find(digits)) + 1
             raise InvalidInputError(f"invalid scene {label}, line {line}: {err}") from None

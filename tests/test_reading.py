@@ -201,6 +201,14 @@ def test_an_integer_beyond_any_finite_number_is_refused(tmp_path, digits):
     refused(write(tmp_path, text, "s.json"), f"{digits}-digit integer", "line 1")
 
 
+def test_a_sweep_parameter_beyond_any_number_is_refused():
+    proc = subprocess.run([sys.executable, "-m", "biogrowth.cli", "sweep", "media-hgo-kg0.001", "--param",
+                           "kappa_g=" + "9" * 5000], capture_output=True, text=True, timeout=60)
+    assert proc.returncode == 2, proc.stderr
+    lines = proc.stderr.strip().splitlines()
+    assert len(lines) == 1 and "5000-digit integer is beyond the range of numbers" in lines[0]
+
+
 def test_a_large_but_finite_integer_is_a_number(tmp_path):
     big = "1" + "0" * 300                                  # 1e300: finite, then judged by the rule of its key
     refused(write(tmp_path, scene_text(**{"nodes_per_layer: 5": f"nodes_per_layer: {big}"})),
