@@ -359,8 +359,10 @@ def main(argv=None):
 
     SIGINT and SIGTERM are handled first (:class:`_Stop`): the imports below take a second or more
     (numpy, scipy, pydantic, matplotlib). Given ``argv`` (a call from Python) the previous handlers
-    are restored at the end; without it (the process's own command line) they stay until the
-    process exits, and a signal after the command is done is ignored: its exit code stands.
+    are restored at the end; without it (the process's own command line) both signals are ignored
+    from the moment the command is done until the process exits, so that its exit code stands (the
+    interpreter's shutdown resets a Python handler to the default, which a late SIGTERM would
+    turn into -15, but keeps an ignored signal ignored).
     """
     stop = _Stop()
     previous = _install(stop)
@@ -395,9 +397,9 @@ def main(argv=None):
         return EXIT_ERROR
     finally:
         stop.stopping = True                          # done: a signal from now on changes nothing
-        if previous is not None and argv is not None:
+        if previous is not None:
             for sig, handler in previous.items():
-                signal.signal(sig, handler)
+                signal.signal(sig, handler if argv is not None else signal.SIG_IGN)
 
 
 if __name__ == "__main__":

@@ -148,6 +148,22 @@ def test_a_signal_while_importing_is_one_line_and_exit_130(tmp_path, base_yaml, 
     assert not out.exists() or assert_complete(out) <= set(cli.PARTIAL)
 
 
+def test_a_signal_after_the_command_is_done_leaves_its_exit_code():
+    """The shutdown resets Python's handlers: a late SIGTERM killed a finished run (-15); now it is ignored.
+    (stdout is a pipe, flushed when the process exits: the line read means the command is done.)"""
+    for delay in (0.0, 0.003, 0.01, 0.03):
+        proc = subprocess.Popen([sys.executable, "-m", "biogrowth.cli", "scenes"], stdout=subprocess.PIPE,
+                                stderr=subprocess.PIPE, text=True)
+        proc.stdout.readline()
+        time.sleep(delay)
+        try:
+            proc.send_signal(signal.SIGTERM)
+        except ProcessLookupError:                          # gone already
+            pass
+        proc.communicate(timeout=60)
+        assert proc.returncode == 0, delay
+
+
 SECOND_SIGNAL = """
 import os, signal, sys
 import biogrowth as bg
