@@ -170,36 +170,46 @@ def fig7(run, fig=None):
 
 
 # ---------------------------------------------------------------------------- residual stress (MODEL.md §12)
-#: hypertension runs whose opening angle is followed (isotropic growth)
+#: hypertension runs whose opening angle is followed: isotropic growth, and anisotropic (MODEL.md §11)
 OPENING = {"HGO, $\\kappa_g$ = 100 kPa": "media-hgo-kg0.1", "HGO, $\\kappa_g$ = 1 kPa": "media-hgo-kg0.001",
            "neo-Hookean, $\\kappa_g$ = 100 kPa": "media-neohookean-kg0.1",
            "neo-Hookean, $\\kappa_g$ = 1 kPa": "media-neohookean-kg0.001", "two layers (HGO)": "fig6-two-layers"}
+OPENING_ANISOTROPIC = {"HGO, $\\kappa_g$ = 100 kPa, growing in r, t, z": "media-hgo-kg0.1-rtz",
+                       "HGO, $\\kappa_g$ = 1 kPa, growing in t, z": "media-hgo-kg0.001-tz"}
 #: walls whose residual hoop stress is compared before and after growth
-BEFORE_AFTER = {"no eigenstrain": "media-hgo-kg0.001", "$\\omega_2 = -1.9 + 1.54 R$": "fig7-omega2-linear"}
+BEFORE_AFTER = {"isotropic growth": "media-hgo-kg0.001",
+                "isotropic growth, $\\omega_2 = -1.9 + 1.54 R$": "fig7-omega2-linear",
+                "growing in t, z": "media-hgo-kg0.001-tz"}
 
 
 def residual_stress(run, fig=None):
-    """The opening angle through the hypertension runs, the residual hoop stress of the unloaded ring
-    before (t = 10) and after growth (t = 20), and the grown wall's ring and opened sector to scale."""
+    """The opening angle through the hypertension runs (isotropic growth solid, anisotropic dashed), the
+    residual hoop stress of the unloaded ring before (t = 10) and after growth (t = 20), and two grown
+    walls' rings and opened sectors to scale."""
     from .plotting import plot_opened_sector, plot_opening_angle
     from .residual import residual_stress as unload_and_cut
 
-    fig = new_figure(fig, (16, 4.6))
-    axes = fig.subplots(1, 3)
-    plot_opening_angle({label: run(name) for label, name in OPENING.items()}, ax=axes[0])
-    axes[0].set_title("opening angle through hypertension (isotropic growth)")
+    fig = new_figure(fig, (13, 9))
+    axes = fig.subplots(2, 2)
+    plot_opening_angle({label: run(name) for label, name in OPENING.items()}, ax=axes[0, 0])
+    plot_opening_angle({label: run(name) for label, name in OPENING_ANISOTROPIC.items()}, ax=axes[0, 0],
+                       phases=False, ls="--")
+    axes[0, 0].set_title("opening angle through hypertension (growth isotropic: solid; anisotropic: dashed)")
+    ax = axes[0, 1]
     for (label, name), c in zip(BEFORE_AFTER.items(), COLORS):
         h = run(name)
         for t, style, when in ((10, "--", "before growth"), (20, "-", "grown")):
             ring = unload_and_cut(h.state(_index(h, t))).ring
-            axes[1].plot(ring.R, ring.sigma_tt, style, marker=".", color=c, label=f"{label}, t = {t} ({when})")
-    axes[1].axhline(0.0, color="0.7", lw=0.8)
-    axes[1].set(xlabel="referential radius $R$ (mm)", ylabel="residual hoop stress $\\sigma_{\\theta\\theta}$ (kPa)",
-                title="the unloaded ring, before and after growth")
-    axes[1].legend(fontsize=7)
-    h = run(BEFORE_AFTER["no eigenstrain"])
-    plot_opened_sector(h.state(_index(h, 20)), ax=axes[2])
-    axes[2].set_title("grown ($\\kappa_g$ = 1 kPa, t = 20): ring and opened sector")
+            ax.plot(ring.R, ring.sigma_tt, style, marker=".", color=c, label=f"{label}, t = {t} ({when})")
+    ax.axhline(0.0, color="0.7", lw=0.8)
+    ax.set(xlabel="referential radius $R$ (mm)", ylabel="residual hoop stress $\\sigma_{\\theta\\theta}$ (kPa)",
+           title="the unloaded ring, before and after growth")
+    ax.legend(fontsize=7)
+    for ax, label in zip(axes[1], ("isotropic growth", "growing in t, z")):
+        name = BEFORE_AFTER[label]
+        h = run(name)
+        plot_opened_sector(h.state(_index(h, 20)), ax=ax)
+        ax.set_title(f"grown, {label} ($\\kappa_g$ = 1 kPa, t = 20): ring and opened sector")
     fig.suptitle("Residual stress: the opening angle of the cut wall (MODEL.md §12)")
     return fig
 
@@ -210,7 +220,8 @@ def scenes_of(figure: str) -> list[str]:
             "fig2": list(SINGLE.values()), "fig3": list(SINGLE.values()),
             "fig4": sorted({n for cases in FIG4.values() for n in cases.values()}),
             "fig5": ["fig5-kappa-step"], "fig6": ["fig6-two-layers"], "fig7": list(FIG7.values()),
-            "residual-stress": sorted(set(OPENING.values()) | set(BEFORE_AFTER.values()))}[figure]
+            "residual-stress": sorted(set(OPENING.values()) | set(OPENING_ANISOTROPIC.values())
+                                      | set(BEFORE_AFTER.values()))}[figure]
 
 
 def _history(name):

@@ -242,14 +242,16 @@ def plot_opened_sector(source, ax=None):
     return fig
 
 
-def plot_opening_angle(histories, ax=None):
+def plot_opening_angle(histories, ax=None, phases=True, **line):
     """The opening angle of the cut state (degrees, MODEL.md §12) against time, for a :class:`History`
-    or ``{label: History}``; returns the Figure."""
+    or ``{label: History}``, the loading phases shaded (``phases``); ``line`` goes to ``ax.plot``;
+    returns the Figure."""
     fig, ax = new_axes(ax, figsize=(6, 4))
     items = list(histories.items()) if isinstance(histories, dict) else [("", histories)]
     for text, h in items:
-        ax.plot(h.t, h["opening_angle"], label=text or None)
-    mark_phases(ax, items[0][1])
+        ax.plot(h.t, h["opening_angle"], label=text or None, **line)
+    if phases:
+        mark_phases(ax, items[0][1])
     ax.axhline(0.0, color="0.7", lw=0.8)
     ax.set(xlabel="time $t$ (-)", ylabel="opening angle $\\alpha$ (degrees)", title="opening angle of the cut wall")
     _legend(ax)

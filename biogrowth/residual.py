@@ -124,29 +124,47 @@ class CutState:
         return H, scale, rho2, tau, J
 
     def guess(self, g) -> np.ndarray:
-        """``x`` of the sector whose inner and outer fibres carry no hoop stretch (``l_t = 1`` there),
-        with ``lam_c`` the volume mean of ``g_z``: exact for an ungrown layer given an opening angle,
-        for uniform isotropic growth and for the uniform anisotropic identity of MODEL.md §11."""
+        """``x`` of the sector whose fibres come closest to their natural hoop length ``R g_t e^{omega2}``
+        (``rho^2 = rho_i^2 + (2 q / lam_c) V`` fitted to its square in the least squares over the
+        wall, weighted by volume), with ``lam_c`` the volume mean of ``g_z``: exact for an ungrown
+        layer given an opening angle, for uniform isotropic growth and for the uniform anisotropic
+        identity of MODEL.md §11."""
         m = self.model
         R, w = m.grid.R, m.grid.w
         gd = self._directions(g)
-        dvdR = R * gd.prod(axis=1) * m.E
-        lam = np.exp((np.log(gd[:, 2]) * dvdR) @ w / (dvdR @ w))
-        rho = R * gd[:, 1] * np.exp(m.omega2)
-        q = lam * (rho[:, -1] ** 2 - rho[:, 0] ** 2) / (2.0 * dvdR @ w)
-        q = np.where(q > 0, q, 1.0)
-        return np.stack([2.0 * np.log(rho[:, 0]), q, lam], axis=1)
+        dv = R * gd.prod(axis=1) * m.E * w
+        lam = np.exp((np.log(gd[:, 2]) * dv).sum(axis=1) / dv.sum(axis=1))
+        V = (R * gd.prod(axis=1) * m.E) @ m._QT
+        target = (R * gd[:, 1] * np.exp(m.omega2)) ** 2
+        A = np.stack([np.stack([dv.sum(axis=1), (dv * V).sum(axis=1)], axis=1),
+                      np.stack([(dv * V).sum(axis=1), (dv * V * V).sum(axis=1)], axis=1)], axis=1)
+        a, beta = np.linalg.solve(A, np.stack([(dv * target).sum(axis=1), (dv * V * target).sum(axis=1)],
+                                              axis=1)[..., None])[..., 0].T
+        q = 0.5 * beta * lam
+        fit = (a > 0) & (q > 0)
+        return np.stack([np.log(np.where(fit, a, target[:, 0])), np.where(fit, q, 1.0), lam], axis=1)
 
-    def solve(self, g, laws, guess=None, labels=None, tol=CUT_TOL, maxiter=60) -> Sector:
+    def solve(self, g, laws, guess=None, labels=None, tol=CUT_TOL) -> Sector:
         """The opened sectors of states grown by ``g`` ``(B, m, N)`` (the growth unknowns at the nodes)
         under the growth ``laws`` (one per layer, as :meth:`Model.local` takes them).
 
-        ``labels`` name the states in errors (e.g. ``"t = 12.5"``). A state whose sector is not found
-        -- the cut wall turns inside out (``1/k_c`` falls to 0: the sector would open past flat), or
-        Newton does not converge -- raises :class:`NoEquilibriumError` naming it.
+        Newton from ``guess`` (default :meth:`guess`), batched; a state it does not converge is
+        followed from its ungrown wall along ``1 + s (g - 1)``, ``s`` from 0 to 1. ``labels`` name the
+        states in errors (e.g. ``"t = 12.5"``): a state whose sector is not found -- the cut wall
+        turns inside out (``1/k_c`` falls to 0: the sector would open past flat), or Newton does not
+        converge -- raises :class:`NoEquilibriumError` naming it.
         """
         g = np.asarray(g, dtype=float)
         x = self.guess(g) if guess is None else np.array(guess, dtype=float).reshape(len(g), 3)
+        x, done = self._newton(g, x, laws, tol)
+        for k in np.flatnonzero(~done):
+            x[k], done[k] = self._follow(g[k:k + 1], laws, tol)
+        if not done.all():
+            self._fail(x, done, labels)
+        return self.sector(g, x, laws)
+
+    def _newton(self, g, x, laws, tol, maxiter=60):
+        """Newton on the three conditions from ``x``, batched: ``(x, done)``."""
         B = len(g)
         done = np.zeros(B, dtype=bool)
         with np.errstate(all="ignore"):
@@ -168,9 +186,26 @@ class CutState:
                     0.7 / np.maximum(np.abs(dx[:, 0]), 1e-300), 0.5 * x[:, 1] / np.maximum(np.abs(dx[:, 1]), 1e-300),
                     0.5 * x[:, 2] / np.maximum(np.abs(dx[:, 2]), 1e-300)]))
                 x = np.where(done[:, None], x, x + step[:, None] * dx)
-        if not done.all():
-            self._fail(x, done, labels)
-        return self.sector(g, x, laws)
+        return x, done
+
+    def _follow(self, g, laws, tol, smallest=1.0 / 256):
+        """One state's cut state followed from its ungrown wall (``s = 0``) along ``1 + s (g - 1)``:
+        ``(x, found)``; where it is lost, the last trial (its ``1/k_c`` tells whether the wall turned
+        inside out on the way)."""
+        s, ds = 0.0, 0.25
+        x, found = self._newton(1.0 + 0.0 * g, self.guess(1.0 + 0.0 * g), laws, tol)
+        if not found[0]:
+            return x[0], False
+        while s < 1.0:
+            trial = min(1.0, s + ds)
+            y, ok = self._newton(1.0 + trial * (g - 1.0), x, laws, tol)
+            if ok[0]:
+                s, x, ds = trial, y, 2.0 * ds
+            elif ds > smallest:
+                ds *= 0.5
+            else:
+                return y[0], False
+        return x[0], True
 
     @staticmethod
     def _fail(x, done, labels):

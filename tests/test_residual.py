@@ -100,7 +100,9 @@ def test_scene_opening_angle_errors_name_the_key():
 # Tolerances: the discrete fields are exact to rounding for these smooth profiles at 16 nodes per
 # layer (GLL), so the round trip is held to 1e-11 degrees (observed <= 2e-13), the cut conditions
 # computed by quadrature of the returned fields to 1e-11 of their scale (the spectral derivative
-# of r enters: observed ~1e-14..1e-13), pointwise equilibrium by the differentiation matrix to 1e-8.
+# of r enters: observed ~1e-14..1e-13), pointwise equilibrium by the differentiation matrix to 1e-8
+# (at 24 nodes: the derivative of the strongest anisotropic profile converges as 1e-4, 8e-7, 4e-11
+# at 12, 16, 24 nodes).
 # A wrong term in a condition (a missing factor r, a sign) is an O(1) error in them.
 from biogrowth.history import History, State
 from biogrowth.residual import CutState, residual_stress, unloaded
@@ -142,16 +144,18 @@ def test_uniform_isotropic_growth_returns_zero():
         np.testing.assert_allclose(s.r[0], 1.2 * model.grid.R, rtol=1e-12)
 
 
-@pytest.mark.parametrize("a, b, c", [(1.2, 1.0, 1.1), (1.0, 1.3, 0.9), (1.1, 2.0, 1.0)])
-def test_the_uniform_anisotropic_identity(a, b, c):
+@pytest.mark.parametrize("directions, a, b, c", [("rtz", 1.2, 1.0, 1.1), ("rtz", 1.0, 1.3, 0.9), ("rtz", 1.1, 2.0, 1.0),
+                                                  ("rt", 0.9, 1.2, 1.0), ("t", 1.0, 1.64, 1.0)])
+def test_the_uniform_anisotropic_identity(directions, a, b, c):
     """MODEL.md §11: uniform growth (g_r, g_t, g_z) = (a, b, c) cuts open into the stress-free sector
-    of the ungrown tube with radii a R given the opening angle 360 (1 - b/a) (negative for b > a)."""
-    model = Model(Artery([media(), adventitia()]), 16)
-    gd = np.empty((1, 3, model.grid.size))
-    gd[:, 0], gd[:, 1], gd[:, 2] = a, b, c
+    of the ungrown tube with radii a R given the opening angle 360 (1 - b/a) (negative for b > a;
+    g_t = 1.64 alone: -230 degrees)."""
+    model = Model(Artery([media(), adventitia()]), 16, directions)
+    value = {"r": a, "t": b, "z": c}
+    q = np.array([[value[d]] for d in directions]) * np.ones((1, len(directions), model.grid.size))
     cut = CutState(model)
-    for guess in (None, cut.guess(gd) * np.array([0.9, 1.3, 1.1])):
-        s = cut.solve(gd, model.growth_laws(0.0), guess).take(0)
+    for guess in (None, cut.guess(q) * np.array([0.9, 1.3, 1.1])):
+        s = cut.solve(q, model.growth_laws(0.0), guess).take(0)
         assert s.opening_angle == pytest.approx(360.0 * (1.0 - b / a), abs=1e-11)
         np.testing.assert_allclose(s.r, a * model.grid.R, rtol=1e-12)
         assert s.lam == pytest.approx(c, rel=1e-12)
@@ -177,30 +181,37 @@ def _grown(model, amplitude):
     return 1.0 + amplitude * (R - R[0]) / (R[-1] - R[0]) + 0.05 * np.sin(7.0 * R)
 
 
+def _unknowns(model, amplitude):
+    """Growth unknowns (1, m, N) of the model's kinematics: every direction its own profile."""
+    q = np.stack([_grown(model, amplitude * (1.0 - 0.4 * k)) + 0.03 * k for k in range(model.growth_kinematics.m)])
+    return q[None]
+
+
+@pytest.mark.parametrize("directions", [None, "rtz", "tz"], ids=["isotropic", "rtz", "tz"])
 @pytest.mark.parametrize("artery", [Artery([media()]), _two_layer_eigen()], ids=["media", "two-layer-eigen"])
 @pytest.mark.parametrize("amplitude", [-0.15, 0.1, 0.4])
-def test_the_cut_conditions_hold_by_quadrature_of_the_returned_fields(artery, amplitude):
+def test_the_cut_conditions_hold_by_quadrature_of_the_returned_fields(artery, amplitude, directions):
     """MODEL.md §12's conditions in their original form -- free faces, Int sigma_tt r dr = 0,
     Int sigma_zz r dr = 0, and the hoop resultant Int sigma_tt dr = 0 -- and radial equilibrium
-    and incompressibility pointwise, from the returned r and stresses alone (r_R by the
-    differentiation matrices, integrals by the quadrature weights)."""
-    model = Model(artery, 16)
-    g = _grown(model, amplitude)
-    _, sector = _cut(model, g)
-    s = sector.take(0)
+    and incompressibility pointwise (the kinematics of §12 with g_r, g_t, g_z), from the returned
+    r and stresses alone (r_R by the differentiation matrices, integrals by the quadrature weights)."""
+    model = Model(artery, 24, directions)       # 24 nodes: the pointwise derivative of sigma_rr to 1e-8 (16: 1e-6)
+    q = _unknowns(model, amplitude)
+    s = CutState(model).solve(q, model.growth_laws(0.0)).take(0)
+    g_r, g_t, g_z = np.broadcast_to(model.growth_kinematics.diagonal(q[0]), (3, model.grid.size))
     grid = model.grid
     r_R = np.concatenate([D @ s.r[sl] for D, sl in zip(grid.D, grid.slices)])
     stress = np.abs(s.sigma_tt).max()
-    assert stress > 0.1                                   # a stressed cut state: the checks are not vacuous
+    assert stress > 0.02                                  # a stressed cut state: the checks are not vacuous
     assert abs(s.sigma_rr[0]) <= 1e-12 * stress and abs(s.sigma_rr[-1]) <= 1e-12 * stress
     for f, weight in ((s.sigma_tt, s.r), (s.sigma_zz, s.r), (s.sigma_tt, 1.0)):
         assert abs(grid.w @ (f * weight * r_R)) <= 1e-11 * (grid.w @ np.abs(f * weight * r_R))
     dsig = np.concatenate([D @ s.sigma_rr[sl] for D, sl in zip(grid.D, grid.slices)])
     np.testing.assert_allclose(dsig, (s.sigma_tt - s.sigma_rr) * r_R / s.r, atol=1e-8 * stress / grid.R[0])
     k_c = 360.0 / s.angle
-    l_t = s.r / (k_c * grid.R * g * np.exp(model.omega2))
-    l_r = r_R / (g * np.exp(model.omega1))
-    np.testing.assert_allclose(l_r * l_t * s.lam / g, 1.0, rtol=1e-9)
+    l_t = s.r / (k_c * grid.R * g_t * np.exp(model.omega2))
+    l_r = r_R / (g_r * np.exp(model.omega1))
+    np.testing.assert_allclose(l_r * l_t * s.lam / g_z, 1.0, rtol=1e-9)
 
 
 def test_the_cut_state_is_the_energy_minimum():
@@ -232,17 +243,18 @@ def test_the_cut_state_is_the_energy_minimum():
             assert energy(x + h * d * np.maximum(np.abs(x), 1.0)) > E0
 
 
-@pytest.mark.parametrize("law", ["quadratic", "invariant-dependent"])
-def test_the_jacobian_matches_finite_differences(law):
+@pytest.mark.parametrize("law, directions", [("quadratic", None), ("invariant-dependent", None), ("quadratic", "rtz"),
+                                             ("quadratic", "rz")])
+def test_the_jacobian_matches_finite_differences(law, directions):
     from test_growth_energy_invariants import StiffeningGrowthEnergy
 
     artery = _two_layer_eigen()
     if law != "quadratic":
         artery = Artery([Layer(lay.inner_radius, lay.outer_radius, lay.elastic, StiffeningGrowthEnergy(20.0, 0.7),
                                lay.dissipation, lay.omega1, lay.omega2, lay.name) for lay in artery])
-    model = Model(artery, 12)
+    model = Model(artery, 12, directions)
     cut = CutState(model)
-    gd = np.stack([_grown(model, 0.3), _grown(model, -0.1)])[:, None]
+    gd = np.concatenate([_unknowns(model, 0.3), _unknowns(model, -0.1)])
     laws = model.growth_laws(0.0)
     x = cut.guess(gd) * np.array([1.02, 1.1, 0.97])
     H, scale, _, _, J = cut.residual(gd, x, laws)
@@ -283,6 +295,37 @@ def test_a_wall_that_turns_inside_out_is_a_clear_error():
     with pytest.raises(bg.NoEquilibriumError, match=r"no cut state for the state at t = 12\.5: the cut wall turns "
                                                     r"inside out"):
         bg.opening_angle(state)
+
+
+def test_a_state_newton_loses_is_followed_from_its_ungrown_wall():
+    """From a start far off (the sector nearly flat, or too open and too long) Newton loses the
+    state; the solve then follows it from the ungrown wall along 1 + s (g - 1) to the same sector."""
+    model = Model(_two_layer_eigen(), 12, "rtz")
+    q = _unknowns(model, 0.3)
+    cut, laws = CutState(model), model.growth_laws(0.0)
+    expected = cut.solve(q, laws).opening_angle[0]
+    assert expected < -200.0                                 # the cut ends overlap by more than half a turn
+    for start in ([1.0, 0.05, 1.0], [3.0, 0.1, 1.5]):
+        x = np.array([[np.log(start[0]), start[1], start[2]]])
+        assert not cut._newton(q, x, laws, 1e-13)[1][0]
+        assert cut.solve(q, laws, guess=x).opening_angle[0] == pytest.approx(expected, abs=1e-10)
+
+
+def test_inner_fibres_grown_longer_than_outer_ones_turn_the_cut_wall_inside_out():
+    """Hoop growth falling from 1.4 at the inner wall to 1 at the media's outer wall (adventitia
+    ungrown): the opening angle rises towards 360 with the growth (188, 281 degrees at 1.2, 1.3) and
+    past about 1.385 there is no sector: a clear error, also after following the growth from 1."""
+    model = Model(Artery([media(), adventitia()]), 12, "t")
+    inside = np.arange(model.grid.size) < 12
+
+    def grown(top):
+        return np.where(inside, 1.0 + (top - 1.0) * (RM - model.grid.R) / (RM - RI), 1.0)[None, None]
+
+    cut, laws = CutState(model), model.growth_laws(0.0)
+    angles = [cut.solve(grown(top), laws).opening_angle[0] for top in (1.2, 1.3, 1.38)]
+    assert 0.0 < angles[0] < angles[1] < angles[2] < 360.0
+    with pytest.raises(bg.NoEquilibriumError, match="state 0 of the batch: the cut wall turns inside out"):
+        cut.solve(grown(1.4), laws)
 
 
 class _SteppingGrowthEnergy(QuadraticGrowthEnergy):
@@ -354,6 +397,25 @@ def test_summaries_report_the_opening_angle_on_request():
         assert strip == next(r for r in plain["outputs"] if r["t"] == row["t"])
     assert summary["outputs"][-1]["opening_angle"] > 1.0       # growth produced residual stress
     assert summary["steady_state"]["opening_angle"] == pytest.approx(bg.opening_angle(sim.steady_state()), abs=1e-9)
+
+
+def test_anisotropic_runs_report_the_opening_angle_of_their_growth_directions(tmp_path):
+    from biogrowth.scene import execute
+
+    d = _quick("media-hgo-kg0.1", steady_state=True, opening_angle=True)
+    d["growth"]["directions"] = ["r", "t", "z"]
+    summary, history, sim, scene = execute(d)
+    state = history.state(len(history) - 1)
+    model = sim.model
+    q = np.stack([state[f"g_{a}"] for a in "rtz"])[None]
+    expected = CutState(model).solve(q, model.growth_laws(state.t)).opening_angle[0]
+    assert summary["outputs"][-1]["opening_angle"] == pytest.approx(expected, abs=1e-11)
+    assert abs(expected - history["opening_angle"][-1]) <= 1e-11
+    assert abs(expected) > 1.0 and abs(summary["outputs"][0]["opening_angle"]) <= 1e-10
+    path = tmp_path / "h.npz"                       # a loaded anisotropic history, given its artery
+    history.save(path)
+    np.testing.assert_allclose(bg.opening_angle(History.load(path), artery=scene.artery), history["opening_angle"],
+                               atol=1e-11)
 
 
 def test_a_run_keeps_an_input_opening_angle_until_growth_starts(tmp_path):
