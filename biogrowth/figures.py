@@ -214,6 +214,53 @@ def residual_stress(run, fig=None):
     return fig
 
 
+# ---------------------------------------------------------------------------- anisotropic growth (MODEL.md §11)
+#: the hypertension scenes grown isotropically and anisotropically (docs/anisotropic.md)
+ANISOTROPIC_SCENES = {"media, $\\kappa_g$ = 100 kPa": "media-hgo-kg0.1",
+                      "media + adventitia, $\\kappa_g$ = 1 kPa": "fig6-two-layers"}
+#: growth kinematics compared: the key suffix of a case (``scene@r,t,z``; none: isotropic)
+ANISOTROPIC_CASES = {"isotropic": "", "[r, t, z]": "@r,t,z", "[r]": "@r", "[t]": "@t"}
+
+
+def anisotropic(run, fig=None):
+    """The paper's hypertension scenes grown isotropically and anisotropically: the growth factors
+    through the wall at t = 20 (or where growth ran away), the hoop stress at normotension,
+    hypertension and t = 20, the inner radius and the thickness in time."""
+    from .plotting import growth_factors
+
+    fig = new_figure(fig, (16, 8.5))
+    axes = fig.subplots(len(ANISOTROPIC_SCENES), 3)
+    styles = {"g": "-", "g_r": ":", "g_t": "-", "g_z": "--"}
+    for row, (title, name) in zip(axes, ANISOTROPIC_SCENES.items()):
+        for (kind, suffix), c in zip(ANISOTROPIC_CASES.items(), COLORS):
+            h = run(name + suffix)
+            end = h.meta.get("ran_away")
+            k = len(h) - 1 if end is not None else _index(h, 20)
+            when = f" (ran away, t = {end:.2f})" if end is not None else ""
+            for g in growth_factors(h):
+                for s in h.slices:
+                    row[0].plot(h.R[s], h[g][k, s], styles[g], marker=".", ms=3, color=c,
+                                label=f"{kind}: {g}{when}" if s == h.slices[0] else None)
+            for t, ls in ((5, ":"), (10, "--"), (20, "-")):
+                if end is not None and t > end or kind != "isotropic" and t < 20:
+                    continue                   # t = 5, 10 are the same for every kinematics (no growth yet)
+                for s in h.slices:
+                    row[1].plot(h.R[s], h["sigma_tt"][_index(h, t), s], ls, color=c,
+                                label=f"{kind}, t = {t}" if s == h.slices[0] else None)
+            row[2].plot(h.t, h["r_i"], color=c, label=f"{kind}: $r_i${when}")
+            row[2].plot(h.t, h["thickness"], "--", color=c, label=f"{kind}: thickness")
+        row[0].set(xlabel="referential radius $R$ (mm)", ylabel="growth factor (-)",
+                   title=f"{title}: growth at t = 20")
+        row[1].set(xlabel="referential radius $R$ (mm)", ylabel="hoop stress $\\sigma_{\\theta\\theta}$ (kPa)",
+                   title="hoop stress: t = 5, 10 (before growth), 20")
+        row[2].set(xlabel=T_LABEL, ylabel="$r_i$, thickness (mm)", title="inner radius and wall thickness")
+        for ax in row:
+            ax.legend(fontsize=6)
+    fig.suptitle("Isotropic and anisotropic growth, $F_g$ = diag($g_r$, $g_t$, $g_z$), in the hypertension "
+                 "scenes (MODEL.md §11)")
+    return fig
+
+
 def scenes_of(figure: str) -> list[str]:
     """The built-in scenes behind one figure."""
     return {"fig1": list(SINGLE.values()), "fig1-literal": list(LITERAL.values()),
@@ -221,16 +268,29 @@ def scenes_of(figure: str) -> list[str]:
             "fig4": sorted({n for cases in FIG4.values() for n in cases.values()}),
             "fig5": ["fig5-kappa-step"], "fig6": ["fig6-two-layers"], "fig7": list(FIG7.values()),
             "residual-stress": sorted(set(OPENING.values()) | set(OPENING_ANISOTROPIC.values())
-                                      | set(BEFORE_AFTER.values()))}[figure]
+                                      | set(BEFORE_AFTER.values())),
+            "anisotropic": [n + c for n in ANISOTROPIC_SCENES.values() for c in ANISOTROPIC_CASES.values()]}[figure]
 
 
 def _history(name):
-    from .scene import execute
-    return execute(name)[1]
+    """The History of a built-in scene; ``scene@r,t`` grows it in those directions (MODEL.md §11), and
+    a run whose growth runs away gives the history up to there (``meta["ran_away"]``: the time)."""
+    from .errors import GrowthRunawayError
+    from .scene import execute, load_scene
+
+    name, _, directions = name.partition("@")
+    scene = load_scene(name).to_dict()
+    if directions:
+        scene["growth"]["directions"] = directions.split(",")
+    try:
+        return execute(scene)[1]
+    except GrowthRunawayError as err:
+        err.history.meta["ran_away"] = err.time
+        return err.history
 
 
 FIGURES = {"fig1": fig1, "fig1-literal": fig1_literal, "fig2": fig2, "fig3": fig3, "fig4": fig4,
-           "fig5": fig5, "fig6": fig6, "fig7": fig7, "residual-stress": residual_stress}
+           "fig5": fig5, "fig6": fig6, "fig7": fig7, "residual-stress": residual_stress, "anisotropic": anisotropic}
 
 
 def make_figures(out, names=None, report=print, workers=None, progress=None) -> list[Path]:

@@ -83,9 +83,12 @@ def plot_time(history, names=("g_inner", "g_outer"), ax=None, phases=True):
     The y label is the first quantity's; with ``phases`` the loading before growth is marked."""
     fig, ax = new_axes(ax)
     names = [names] if isinstance(names, str) else list(names)
+    colors = {}                                   # one colour per quantity: its faces solid (R_i) and dashed (R_o)
     for name in names:
         values, base = _series(history, name)
-        ax.plot(history.t, values, "--" if name.endswith("_outer") else "-", label=_line_label(name))
+        key = base if base != name else name
+        color = colors.setdefault(key, f"C{len(colors)}")
+        ax.plot(history.t, values, "--" if name.endswith("_outer") else "-", color=color, label=_line_label(name))
     ax.set(xlabel="time $t$ (-)", ylabel=label(_series(history, names[0])[1]))
     if phases:
         mark_phases(ax, history)
@@ -102,11 +105,15 @@ def _series(history, name):
     return history[name], name
 
 
+#: the growth factors of anisotropic growth, as a legend writes them (MODEL.md §11)
+DIRECTION_SYMBOLS = {f"g_{a}": f"$g_{a}$" for a in "rtz"}
+
+
 def _line_label(name):
-    if name.endswith("_inner"):
-        return "at $R_i$"
-    if name.endswith("_outer"):
-        return "at $R_o$"
+    for face, where in (("_inner", "at $R_i$"), ("_outer", "at $R_o$")):
+        if name.endswith(face):
+            field = name.removesuffix(face)
+            return f"{DIRECTION_SYMBOLS[field]} {where}" if field in DIRECTION_SYMBOLS else where
     if name.startswith("thickness:"):
         return name[10:]
     return "wall" if name == "thickness" else QUANTITIES.get(name, ("", name))[1]
@@ -157,14 +164,24 @@ def _times(history, times):
     return [float(x) for x in np.atleast_1d(times) if t[0] <= x <= t[-1]] or [float(t[-1])]
 
 
+def growth_factors(history) -> list[str]:
+    """The growth fields of a run: ``["g"]`` (isotropic), or the growing directions' ``g_a`` (MODEL.md §11)."""
+    directions = history.meta.get("directions")
+    return [f"g_{a}" for a in directions] if directions else ["g"]
+
+
 def plot_history(history, fig=None, title=""):
     """The overview of a run on ``fig`` (a new figure if None): growth at the faces of the wall
-    against time, the wall thickness (and each layer's), and the hoop stress through the wall at
-    the output times. Loading phases are shaded, the onset is marked."""
+    against time (each growing direction's ``g_a`` with anisotropic growth), the wall thickness (and
+    each layer's), and the hoop stress through the wall at the output times. Loading phases are
+    shaded, the onset is marked."""
     fig = new_figure(fig, (13, 3.8))
     ax = fig.subplots(1, 3)
-    plot_time(history, ["g_inner", "g_outer"], ax=ax[0])
+    growth = growth_factors(history)
+    plot_time(history, [f"{g}_{face}" for g in growth for face in ("inner", "outer")], ax=ax[0])
     ax[0].set_title("growth at the faces of the wall")
+    if growth != ["g"]:
+        ax[0].set_ylabel("growth factors $g_a$ (-)")
     names = ["thickness"] + (["thickness:" + n for n in history.layers] if len(history.layers) > 1 else [])
     plot_time(history, names, ax=ax[1])
     ax[1].set(title="wall thickness", ylabel="thickness (mm)")

@@ -307,3 +307,140 @@ def test_scene_errors_name_the_key(change, match):
     change(scene)
     with pytest.raises(bg.InvalidInputError, match=match):
         bg.load_scene(scene)
+
+
+# ---------------------------------------------------------------------------------- laws that couple the directions
+class CoupledGrowthEnergy(bg.GrowthEnergy):
+    """``sum_k kappa/2 (g_k - 1)^2 + kappa_v/2 (J_g - 1)^2``: a volumetric term couples the unknowns (MODEL.md §11)."""
+
+    law = "coupled-growth-test"
+
+    def __init__(self, kappa: float, kappa_v: float):
+        self.kappa, self.kappa_v = float(kappa), float(kappa_v)
+
+    def _volume(self, g):
+        kin = self.kinematics
+        return kin.volume_ratio(g), kin.log_derivatives(g)[0], kin.log_hessians(g)[0]
+
+    def energy(self, g, I):
+        J = self._volume(g)[0]
+        return 0.5 * self.kappa * ((g - 1.0) ** 2).sum(axis=0) + 0.5 * self.kappa_v * (J - 1.0) ** 2
+
+    def dg(self, g, I):
+        J, b, _ = self._volume(g)
+        return self.kappa * (g - 1.0) + self.kappa_v * (J - 1.0) * J * b
+
+    def dgdg(self, g, I):
+        J, b, db = self._volume(g)
+        bb = b[:, None] * b[None]
+        return self.kappa * np.eye(len(g))[:, :, None] + self.kappa_v * (J * J * bb + (J - 1.0) * J * (bb + db))
+
+    def parameters(self):
+        return {"kappa": self.kappa, "kappa_v": self.kappa_v}
+
+
+class CoupledDissipation(bg.DissipationPotential):
+    """``phi = K/2 |gdot|^2 + c/2 (sum_k gdot_k)^2 + d/4 |gdot|^4``: coupled and not quadratic, so the
+    solver inverts ``phi'`` by Newton with an ``m x m`` tangent per degree of freedom."""
+
+    law = "coupled-dissipation-test"
+
+    def __init__(self, K: float, c: float, d: float):
+        self.K, self.c, self.d = float(K), float(c), float(d)
+
+    def potential(self, rate):
+        q = (rate ** 2).sum(axis=0)
+        return 0.5 * self.K * q + 0.5 * self.c * rate.sum(axis=0) ** 2 + 0.25 * self.d * q ** 2
+
+    def force(self, rate):
+        return (self.K + self.d * (rate ** 2).sum(axis=0)) * rate + self.c * rate.sum(axis=0)
+
+    def stiffness(self, rate):
+        m = len(rate)
+        eye = np.eye(m)[:, :, None]
+        return ((self.K + self.d * (rate ** 2).sum(axis=0)) * eye + 2 * self.d * rate[:, None] * rate[None]
+                + self.c * np.ones((m, m, 1)))
+
+    def parameters(self):
+        return {"K": self.K, "c": self.c, "d": self.d}
+
+
+from constitutive.contract import DissipationContract, GrowthEnergyContract   # noqa: E402
+
+
+class TestCoupledGrowthEnergy(GrowthEnergyContract):
+    law_class = CoupledGrowthEnergy
+
+    def make_law(self, data):
+        return CoupledGrowthEnergy(data.draw(st.floats(0.0, 100.0), label="kappa"),
+                                   data.draw(st.floats(0.0, 100.0), label="kappa_v"))
+
+
+class TestCoupledDissipation(DissipationContract):
+    law_class = CoupledDissipation
+
+    def make_law(self, data):
+        return CoupledDissipation(data.draw(st.floats(1.0, 100.0), label="K"),
+                                  data.draw(st.floats(0.0, 50.0), label="c"), data.draw(st.floats(0.0, 10.0), label="d"))
+
+
+def _coupled_media(K=30.0, c=10.0, d=5.0):
+    return Layer(RI, RM, HGO(3.0, 2.36, 0.84, (29.0, -29.0)), CoupledGrowthEnergy(40.0, 30.0),
+                 CoupledDissipation(K, c, d), name="media")
+
+
+@pytest.mark.parametrize("directions", [None, "rtz", "rt"])
+def test_coupled_laws_through_the_solver(directions):
+    """A user's laws coupling the directions (a volumetric growth energy, a non-quadratic coupled
+    dissipation) work through the same solver: the exact Jacobian against differences of the rates, the
+    energy balance to 1e-8 of the dissipation, and a steady state that does not depend on the dissipation."""
+    from biogrowth.evolution import GrowthSystem
+    m = Model(Artery([_coupled_media()]), 8, directions)
+    gr = m.growth_laws(0.0)
+    home = m.solve(np.ones((m.m, m.grid.size)), Load(5.36, 0.0, "stretch", 1.0, 0.0), gr, (RI ** 2, 1.0))
+    system = GrowthSystem(m, gr, lambda t: Load(6.7, 0.3, "force", 1.1 * home.N, 0.2), home.M, (home.s, home.lam))
+    u = (1.0 + 0.05 * np.sin(7.0 * m.grid.R + np.arange(m.m)[:, None])).ravel()
+    J = system.rates(u, 10.0, jac=True).jac
+    h, J_fd = 1e-4, np.empty_like(J)
+    for k in range(m.n_dof):
+        du = np.zeros(m.n_dof)
+        du[k] = h
+        rate = lambda x: system.rates(u + x * du, 10.0).udot           # noqa: E731
+        J_fd[:, k] = (8 * (rate(1) - rate(-1)) - (rate(2) - rate(-2))) / (12 * h)
+    assert np.abs(J - J_fd).max() <= 1e-7 * np.abs(J_fd).max(), np.abs(J - J_fd).max() / np.abs(J_fd).max()
+    sim, hist = simulate(Artery([_coupled_media()]), paper_protocol(T_ON + 0.025, 1.05 * P_HYP), T_ON + 0.05,
+                         directions=directions)
+    assert_balance(hist)
+    steady = [Simulation(Artery([_coupled_media(*p)]), paper_protocol(), homeostatic_time=T_H, onset_time=T_ON,
+                         nodes_per_layer=8, rtol=1e-8, directions=directions).steady_state(t=T_ON + 1.0)
+              for p in ((30.0, 10.0, 5.0), (3.0, 0.0, 50.0))]
+    names = ["g"] if directions is None else [f"g_{a}" for a in "rtz"]
+    for name in names:
+        np.testing.assert_allclose(steady[0][name], steady[1][name], rtol=0, atol=1e-10)
+
+
+# ---------------------------------------------------------------------------------- studies
+def test_a_sweep_names_a_per_direction_modulus_and_batches_the_variants():
+    """``layers.0.growth_energy.kappa_g.t`` in a scene that gives one kappa_g: that value becomes a mapping
+    over growth.directions; the variants of an anisotropic scene run as one batch and give each one's own
+    run alone (1e-7: the batch shares its steps)."""
+    from biogrowth.studies import apply_parameters
+    base = bg.load_scene("media-hgo-kg0.1").to_dict()
+    base["growth"]["directions"] = ["r", "t", "z"]
+    base["run"].update(nodes_per_layer=8, rtol=1e-6, steady_state=False, output_times=[10.0, 12.0, 20.0])
+    scene = apply_parameters(base, {"layers.0.growth_energy.kappa_g.t": 50.0, "layers.0.dissipation.K.r": 10.0})
+    assert scene["layers"][0]["growth_energy"]["kappa_g"] == {"r": 100.0, "t": 50.0, "z": 100.0}
+    assert scene["layers"][0]["dissipation"]["K"] == {"r": 10.0, "t": 30.0, "z": 30.0}
+    values = [50.0, 100.0, 200.0]
+    result = bg.sweep(base, [{"layers.0.growth_energy.kappa_g.t": v} for v in values], progress=False, workers=1)
+    assert result.column("status") == ["ok"] * 3
+    g_t = result.column("t20.g_t_inner")
+    assert g_t[0] > g_t[1] > g_t[2] > 1.0                   # a softer growth energy grows more
+    alone = bg.run_scene(apply_parameters(base, {"layers.0.growth_energy.kappa_g.t": 50.0}))
+    assert g_t[0] == pytest.approx(alone["outputs"][-1]["g_t_inner"], rel=1e-7)
+    iso = bg.load_scene("media-hgo-kg0.1").to_dict()
+    with pytest.raises(bg.InvalidInputError, match="isotropic.*growth.directions"):
+        apply_parameters(iso, {"layers.0.growth_energy.kappa_g.t": 50.0})
+    with pytest.raises(bg.InvalidInputError, match="'z' is not a growing direction"):
+        apply_parameters({**base, "growth": {**base["growth"], "directions": ["r", "t"]}},
+                         {"layers.0.growth_energy.kappa_g.z": 50.0})

@@ -202,6 +202,14 @@ def test_the_statements_in_the_docs_are_what_the_code_computes_now():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
+def test_the_anisotropic_tables_are_what_the_code_computes_now():
+    """docs/anisotropic.md's tables (the paper's hypertension scenes grown isotropically and anisotropically,
+    MODEL.md §11) are what docs/scripts/anisotropic.py computes from the code now."""
+    proc = subprocess.run([sys.executable, str(DOCS / "scripts" / "anisotropic.py"), "--check"], capture_output=True,
+                          text=True, timeout=600, cwd=ROOT)
+    assert proc.returncode == 0, proc.stdout + proc.stderr
+
+
 def test_reproducing_names_every_figure_scene_and_image():
     import biogrowth.figures as figures
 
@@ -269,7 +277,7 @@ def doc_runs(tmp_path_factory):
     runs["howto"] = [[sys.executable, str(script)],
                      [sys.executable, "biogrowth_with_my_laws.py", "check", "demiray.json"]], howto
     runs["howto-contract"] = [[sys.executable, "-m", "pytest", "-q", "-p", "no:cacheprovider",
-                               "tests/constitutive/test_demiray.py"]], howto
+                               "tests/constitutive/test_demiray.py", "tests/constitutive/test_mygrowth.py"]], howto
     started = {}
     for key, (commands, folder) in runs.items():
         started[key] = subprocess.Popen(commands[0], cwd=folder, env=_env(folder), stdout=subprocess.PIPE,

@@ -29,7 +29,8 @@ def test_figure_uses_only_its_declared_builtin_scenes(figure, short_history):
     fig = FIGURES[figure](run)
     plt.close(fig)
     assert set(asked) == set(scenes_of(figure))
-    assert set(asked) <= set(builtin_scenes())
+    # a built-in scene, or one grown in given directions: "scene@r,t,z" (MODEL.md §11)
+    assert {name.partition("@")[0] for name in asked} <= set(builtin_scenes())
     for ax in fig.axes:     # every panel's axes are labelled (on it or on a panel sharing the axis)
         xs = [a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax)]
         ys = [a.get_ylabel() for a in ax.get_shared_y_axes().get_siblings(ax)]

@@ -131,6 +131,31 @@ def _walk(scene, parts, name):
     return node
 
 
+#: the layer sections whose moduli may be given per direction of anisotropic growth (MODEL.md §11)
+PER_DIRECTION_SECTIONS = ("growth_energy", "dissipation")
+
+
+def _per_direction(scene, parts, name):
+    """A path that names one direction of a law's parameter (``layers.0.growth_energy.kappa_g.t``) where the
+    scene gives one value for all: that value becomes a mapping over the scene's growth directions, so the
+    path exists (in ``scene``, changed in place). Other paths are left alone."""
+    if not (len(parts) == 5 and parts[0] == "layers" and parts[2] in PER_DIRECTION_SECTIONS
+            and parts[4] in ("r", "t", "z")):
+        return
+    holder = _walk(scene, parts[:4], name)
+    if isinstance(holder[parts[3]], dict):
+        return
+    directions = (scene.get("growth") or {}).get("directions")
+    if not directions:
+        raise InvalidInputError(f"parameter {name!r} names the direction {parts[4]!r}, but growth in this scene is "
+                                "isotropic (no growth.directions): set growth.directions, or name the parameter "
+                                f"{'.'.join(map(str, parts[:4]))!r}")
+    if parts[4] not in directions:
+        raise InvalidInputError(f"parameter {name!r}: {parts[4]!r} is not a growing direction of this scene "
+                                f"(growth.directions: {list(directions)})")
+    holder[parts[3]] = {d: copy.deepcopy(holder[parts[3]]) for d in directions}
+
+
 class Parameter:
     """A parameter name resolved against a base scene: its concrete paths, or a derived setter."""
 
@@ -176,7 +201,9 @@ def resolve_parameter(scene: dict, name: str) -> Parameter:
     if parts[-1] in LAYER_DERIVED and len(parts) == 3 and parts[0] == "layers":
         _walk(scene, parts[:2], name)
         return Parameter(name, derived=parts[-1], layers=(parts[1],))
-    _walk(scene, parts, name)
+    trial = copy.deepcopy(scene)
+    _per_direction(trial, parts, name)
+    _walk(trial, parts, name)
     return Parameter(name, paths=[tuple(parts)])
 
 
@@ -197,6 +224,7 @@ def apply_resolved(scene: dict, resolved: list[Parameter], values: dict) -> dict
     for p in resolved:
         if p.derived is None:
             for path in p.paths:
+                _per_direction(out, list(path), p.name)
                 holder = _walk(out, list(path), p.name)
                 value = plain(values[p.name])
                 old = holder[path[-1]]
