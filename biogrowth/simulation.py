@@ -510,7 +510,7 @@ class Simulation:
         raise GrowthRunawayError(
             f"growth ran away at t = {self.t:g}{variant}: {name} at R = {grid.R[j]:.4g} mm (layer {layer!r}) {how}; "
             f"the growth law has no bounded grown state here (e.g. MODEL.md §11: the radial growth at the inner "
-            f"wall collapses when kappa_g of r is below a critical value); the history up to there is kept",
+            f"wall collapses when kappa_g of r is below a critical value)",
             time=self.t, history=self.history, variants=[int(v)] if self.variants > 1 else None, quantity=name)
 
     def _growth_system(self, t_next):
