@@ -59,7 +59,8 @@ class Loads:
     def __init__(self, mode, p_i, dp_i, value, rate, exponent=0.0, s_ref=1.0):
         self.mode = mode
         self.p_i, self.dp_i, self.value, self.rate = (np.asarray(a, dtype=float) for a in (p_i, dp_i, value, rate))
-        self.feedback = bool(np.any(exponent))
+        self.feedback = (exponent != 0 if isinstance(exponent, (int, float)) else   # the usual cases first:
+                         any(e != 0 for e in exponent) if isinstance(exponent, list) else bool(np.any(exponent)))
         # per load with feedback; without, the scalars (nothing reads them)
         self.exponent, self.s_ref = ((np.broadcast_to(np.asarray(a, dtype=float), self.p_i.shape) for a in
                                       (exponent, s_ref)) if self.feedback else (0.0, 1.0))

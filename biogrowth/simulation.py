@@ -39,6 +39,9 @@ IMPLICIT = {"collocation", "Radau", "BDF", "LSODA"}
 #: lumen widens because the load nears the elastic limit point, which is reported as such when passed)
 RUNAWAY_FACTOR = 10.0
 RUNAWAY_STIFFNESS = 0.1
+#: under pressure feedback a load step may move ln r_i by 2 PATH_STEP and ln lam by PATH_STEP before the
+#: step is checked for a jump to another equilibrium branch (Simulation._follow_path)
+PATH_STEP = 0.05
 #: the most nodes of a simulation, all layers together. The growth Jacobian and the stage systems
 #: are dense in the nodes, so time grows about as N^3 and memory as N^2: a paper-like run took 0.8 s
 #: and 110 MB at 200 nodes, 2.5 s and 150 MB at 400, 33 s and 460 MB at 1000 (one core,
@@ -156,7 +159,7 @@ class Simulation:
         self.feedback_time = protocol.feedback_time(t_h)
         self.r_frozen = None
         self.r_onset = None                 # r_i at onset per variant, the scale of a runaway
-        self._steady_last = None            # (t, u) of the steady state solved last
+        self._steady_last = None            # (t, u, y) of the steady state solved last
         self.steps = 0
         self.wall_time = 0.0
         self._solver = None
@@ -291,7 +294,7 @@ class Simulation:
         g = np.repeat(m.growth_of(self.u), k, axis=0)
         if self._last is not None and loads.feedback:    # the last equilibrium under a feedback from now on
             start = self._loads([self.t], t_mid)
-            self._check_stable(m.constraint(self._last, start)[1], np.full(self.variants, self.t), start)
+            self._check_stable(m.constraint(self._last, start)[1], [self.t], start)
         laws, guess = self._laws(t_mid), self._tangent_guess(times, self._load_at(t_mid))
         frozen = {self.homeostatic_time, self.protocol.force_control_from}
         tol = m.EQUILIBRIUM_TOL if times[-1] in frozen else m.equilibrium_tol(self.rtol)
@@ -300,7 +303,10 @@ class Simulation:
             if self.variants == 1:
                 self.check_reachable(times[-1])
             fl = m.solve_many(g, loads, laws, guess, tol=tol, time=np.tile(times, self.variants))
-        self._check_stable(m.constraint(fl, loads)[1], np.tile(times, self.variants), loads)
+        if loads.feedback:      # the feedback can turn the path back; without it, Part I as it was
+            if self._last is not None:
+                fl = self._follow_path(times, fl, loads, t_mid, laws, tol)
+            self._check_stable(m.constraint(fl, loads)[1], times, loads)
         energy = TWO_PI * np.einsum("n,bn->b", m.grid.w, fl.local.W * fl.dvdR)
         if self._E0 is None:
             self._E0 = energy[::k].copy()
@@ -314,6 +320,47 @@ class Simulation:
         self.q = book[ends]
         self._on_event(self.t, self._last)
         return last
+
+    def _follow_path(self, times, fl, loads, t_mid, laws, tol):
+        """Under pressure feedback, equilibria solved together from the last one may have jumped to another
+        branch near a limit point (MODEL.md §13). From the last equilibrium the path is followed to each
+        sample: a load step that moves ``ln r_i`` by more than ``2 PATH_STEP`` or ``ln lam`` by more than
+        :data:`PATH_STEP` is halved, each step solved from the state before it, and the samples are the
+        states so reached. A path that cannot go on with a step of 1e-9 of the interval has reached a
+        limit point: the run stops (NoEquilibriumError) instead of jumping silently. Returns the fields."""
+        m, k, V = self.model, len(times), self.variants
+        g = m.growth_of(self.u)
+
+        def far(a, b):
+            return (np.abs(np.log(b.s / a.s)) > 2 * PATH_STEP) | (np.abs(np.log(b.lam / a.lam)) > PATH_STEP)
+
+        a, t_a, moved = self._last, self.t, False
+        s, lam, shortest = fl.s.copy(), fl.lam.copy(), 1e-9 * (times[-1] - self.t)
+        for j, t in enumerate(times):
+            rows = np.arange(V) * k + j
+            b = fl.take(rows)
+            if not far(a, b).any():
+                a, t_a = b, t
+                continue
+            step = t - t_a
+            while t_a < t:
+                t_b = min(t, t_a + step)
+                c = m.solve_many(g, self._loads([t_b], t_mid), laws, (a.s, a.lam), tol=tol, fallback=False)
+                if c is not None and not far(a, c).any():
+                    a, t_a, step = c, t_b, 2 * step
+                    continue
+                step *= 0.5
+                if step < shortest:
+                    raise NoEquilibriumError(
+                        f"no equilibrium near the path beyond t = {t_a:.9g} (r_i = {np.sqrt(a.s).max():.5g} mm): the "
+                        "pressure-radius curve under the pressure feedback has a limit point there (MODEL.md §13); "
+                        "the lumen would snap to another branch, which a quasi-static run does not follow",
+                        time=t_a, history=self.history)
+            s[rows], lam[rows], moved = a.s, a.lam, True
+        if not moved:
+            return fl
+        g = np.repeat(g, k, axis=0)
+        return m.solve_many(g, loads, laws, (s, lam), tol=tol, time=np.tile(times, V))
 
     def _tangent_guess(self, times, load_at):
         """``(s, lam)`` of every variant at ``times`` (variant-major) along the tangent of the
@@ -426,7 +473,7 @@ class Simulation:
         self.q = solver.y[None, n:].copy()
         rates = self._system.rates(self.u[0], self.t)
         fl = _batch(rates.fields)
-        self._check_stable(rates.h_y[None], [self.t], self._system.load_at(self.t))
+        self._check_stable(rates.h_y[None], [self.t], lambda: self._system.load_at(self.t))
         self._check_runaway(fl, rates.h_y[None], rates.h_scale[None], [self.t])
         state = self._record(self._states([self.t], fl, self._system.load_at(self.t), rates.gdot[None],
                                           [rates.energy], self.q))
@@ -435,14 +482,16 @@ class Simulation:
 
     def _check_stable(self, h_y, times, loads):
         """Equilibria past a limit point are not followed: a negative stiffness (:meth:`Model.stiffness`) at
-        any of the batched states (variant-major at ``times``) stops the run with the history kept."""
+        any of the batched states (variant-major, each variant at ``times``) stops the run with the history
+        kept; ``loads`` (or a function giving them) name the cause."""
         radial, axial = Model.stiffness(h_y)
         bad = (radial <= 0) | (axial <= 0)
         if not bad.any():
             return
+        loads = loads() if callable(loads) else loads
         k = int(np.flatnonzero(bad)[0])
-        t = float(times[k])
-        variant = f" (variant {k // (len(times) // self.variants)})" if self.variants > 1 else ""
+        t = float(times[k % len(times)])
+        variant = f" (variant {k // len(times)})" if self.variants > 1 else ""
         cause = (f"the pressure, following the lumen as (r_i / r_i(t_f))^{float(loads.exponent[k]):g}, rises faster "
                  "with r_i than the wall resists it" if loads.feedback and loads.exponent[k] != 0 else
                  "the wall's radial stiffness under this load is negative")
@@ -452,18 +501,20 @@ class Simulation:
 
     def _check_runaway(self, fl, h_y, h_scale, times):
         """Growth that ran away (MODEL.md §13): ``r_i`` beyond :data:`RUNAWAY_FACTOR` times its value at onset
-        in a stiff wall (:data:`RUNAWAY_STIFFNESS`), at any of the batched states of a step (constraint
-        Jacobian ``h_y``, scales ``h_scale``), stops the run before they are recorded (the history up to the
-        last step is kept), with the rate at which it still grows."""
-        per = len(times) // self.variants
-        onset = np.repeat(self.r_onset, per) if self.r_onset is not None else np.sqrt(fl.s[::per].repeat(per))
+        in a stiff wall (:data:`RUNAWAY_STIFFNESS`), at any of the batched states of a step (variant-major,
+        each variant at ``times``; constraint Jacobian ``h_y``, scales ``h_scale``), stops the run before
+        they are recorded (the history up to the last step is kept), with the rate at which it still grows."""
+        per = len(times)
+        onset = np.sqrt(fl.s[::per]) if self.r_onset is None else self.r_onset
         r_i = fl.r[:, 0]
-        stiff = Model.stiffness(h_y)[0] * fl.s >= RUNAWAY_STIFFNESS * h_scale[:, 0]
-        far = ~(r_i <= RUNAWAY_FACTOR * onset) & stiff
+        far = ~(r_i <= RUNAWAY_FACTOR * np.repeat(onset, per))        # NaN too
+        if not far.any():
+            return
+        far &= Model.stiffness(h_y)[0] * fl.s >= RUNAWAY_STIFFNESS * h_scale[:, 0]
         if not far.any():
             return
         k = int(np.flatnonzero(far)[0])
-        v, t = k // per, float(times[k])
+        v, t = k // per, float(times[k % per])
         h = self.histories[v]
         rate = ""
         if len(h) >= 2 and h.t[-1] > h.t[-2]:
@@ -472,9 +523,8 @@ class Simulation:
         variant = f" in variant {v}" if self.variants > 1 else ""
         raise GrowthRunawayError(
             f"growth ran away{variant} by t = {t:g}: r_i = {r_i[k]:.4g} mm, more than {RUNAWAY_FACTOR:g} times its "
-            f"{onset[k]:.4g} mm at onset{rate}: the wall does not settle (MODEL.md §13: past a fold of its grown "
-            f"steady states there is none to settle in; biogrowth.continuation locates it). The history up to "
-            f"t = {h.t[-1]:g} is kept",
+            f"{onset[v]:.4g} mm at onset{rate}; past a fold of the grown steady states there is none to settle in "
+            f"(MODEL.md §13; biogrowth continue locates folds and escapes). The history up to t = {h.t[-1]:g} is kept",
             time=t, history=h, variants=[v] if self.variants > 1 else None, quantity="r_i")
 
     def _accepted(self, fl, ends, finished, t_next):
@@ -539,7 +589,7 @@ class Simulation:
         s, lam = self.guess
         y = system.unknowns(s, lam, system.loads([self.t]).mode)
         r = system.evaluate(self.u, y, [self.t], jac=True)
-        self._check_stable(r.h_y, np.full(self.variants, self.t), system.loads([self.t]))
+        self._check_stable(r.h_y, [self.t], lambda: system.loads([self.t]))
         dx, dl = Model._newton_step(r.h, r.h_y, s)
         if Model.converged(r.h, r.h_scale, dx, dl, r.fields.lam, system.tol or Model.EQUILIBRIUM_TOL).all():
             return y, r
@@ -558,8 +608,8 @@ class Simulation:
                               f"({self.method})", time=self.t, history=self.history)
         step = solver.step()
         rates, k = step.rates, len(step.times)
-        self._check_stable(rates.h_y, np.tile(step.times, self.variants), step.loads)
-        self._check_runaway(rates.fields, rates.h_y, rates.h_scale, np.tile(step.times, self.variants))
+        self._check_stable(rates.h_y, step.times, step.loads)
+        self._check_runaway(rates.fields, rates.h_y, rates.h_scale, step.times)
         self._step_id += 1
         state = self._record(self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy,
                                           step.q.reshape(self.variants * k, -1)), self._step_id)
@@ -630,6 +680,27 @@ class Simulation:
         return self._one(self._states([t], r.fields, system.loads([t]), r.gdot, r.energy,
                                       np.zeros((self.variants, N_BOOK))))
 
+    def freeze(self, guess=None):
+        """Freeze what the run freezes before onset -- ``M_h`` at the homeostatic time, the wall force at
+        ``force_control_from``, ``r_i`` at the feedback time -- from equilibria solved directly at those
+        times, in time order, from ``guess = (s, lam)`` per variant (default: the current). Nothing has
+        grown before onset, so each depends only on the load there: the values are the run's (to the
+        equilibrium's tolerance). Nothing is recorded and the time does not move; for the steady states
+        of many variants (:mod:`biogrowth.studies.continuation`). Returns the ``(s, lam)`` solved at the
+        last of the times (the next ``guess``)."""
+        m = self.model
+        fc = self.protocol.force_control_from
+        times = sorted({t for t in (self.homeostatic_time, fc, self.feedback_time) if t is not None})
+        s, lam = self.guess if guess is None else guess
+        g = m.growth_of(self.u)
+        for t in times:
+            before = t - 1e-9 * (1.0 + t)          # the load as the interval ending at t has it
+            fl = m.solve_many(g, self._loads([t], before), self._laws(before), (s, lam), tol=m.EQUILIBRIUM_TOL,
+                              time=np.full(self.variants, t))
+            self._on_event(t, fl)
+            s, lam = fl.s, fl.lam
+        return s, lam
+
     def steady_system(self, t) -> GrowthSystem:
         """The growth equation under the load at ``t`` (laws and axial mode as they hold just after it), with
         what is frozen before onset known: from this simulation, or from a copy advanced there."""
@@ -661,8 +732,10 @@ class Simulation:
                                     "simulation has run past onset_time")
         t = self.t if t is None else check_number(t, "t", ge=0)
         system = self.steady_system(t)
+        last = self._steady_last if self._steady_last is not None and self._steady_last[0] == t else None
+        y = None
         if guess is None:          # from the current state, or from the steady state last solved at t
-            u = (self._steady_last[1] if self._steady_last is not None and self._steady_last[0] == t else self.u).copy()
+            u, y = (last[1].copy(), last[2].copy()) if last is not None else (self.u.copy(), None)
         else:
             try:
                 u = np.array(plain(guess), dtype=float, ndmin=2)
@@ -676,9 +749,10 @@ class Simulation:
                 raise InvalidInputError(f"steady_state guess must hold finite, positive values of g; got "
                                         f"{short_repr(guess)}", key="guess")
             u = np.repeat(u, self.variants // len(u), axis=0)
-        y = self._unknowns(system, t, u, self.guess)
+        if y is None:
+            y = self._unknowns(system, t, u, self.guess)
         u, y, r = self._steady_newton(system, t, u, y, jac=jac)
-        self._steady_last = (t, u.copy())
+        self._steady_last = (t, u.copy(), y.copy())
         return system, t, u, y, r
 
     def _steady_newton(self, system, t, u, y, maxiter=100, jac=False):

@@ -249,3 +249,59 @@ def test_growth_that_runs_away_under_feedback_stops_with_a_clear_error(tmp_path,
     assert main(["run", str(path), "--out", str(tmp_path / "out")]) == 3
     err_text = capsys.readouterr().err
     assert "growth ran away" in err_text and "history-partial" in err_text and err_text.count("\n") == 1
+
+
+def test_load_steps_under_feedback_follow_the_equilibrium_path():
+    """MODEL.md §13: near a limit point a load step may land on another branch. Under feedback the
+    pre-onset equilibria are reached along the path (steps halved while r_i moves by more than 10 %):
+    one sample per interval gives the state of forty, and a batched solution off the path (injected
+    here: the wall at 1.5 r_i) is replaced by the state the path reaches."""
+    from biogrowth.mechanics import Model
+
+    prot = Protocol([[0.0, 0.0], [T_H, P_H], [T_ON, 40.0]], {"stretch": 1.0, "force_control_from": T_H},
+                    {"exponent": 2.0})
+
+    def at_onset(samples):
+        sim = Simulation(Artery([media()]), prot, homeostatic_time=T_H, onset_time=T_ON, nodes_per_layer=8,
+                         pre_onset_samples=samples)
+        return sim.advance(T_ON)
+
+    fine, coarse = at_onset(40), at_onset(1)
+    assert abs(np.log(coarse["r_i"] / 1.146)) > 0.15             # one step of the coarse run moves r_i by > 15 %
+    for name in ("r_i", "lam", "N", "p_i"):
+        assert coarse[name] == pytest.approx(fine[name], rel=1e-12), name
+    solve_many = Model.solve_many
+
+    def off_the_path(self, g, loads, growth, guess, **kw):
+        fl = solve_many(self, g, loads, growth, guess, **kw)
+        if fl is not None and loads.feedback and len(loads) == 1 and float(loads.p_i[0]) == 40.0 \
+                and not getattr(off_the_path, "done", False):
+            off_the_path.done = True                               # the solve of the interval
+            return self.fields(g, 2.25 * fl.s, fl.lam, growth, "equilibrium")
+        return fl
+
+    Model.solve_many = off_the_path
+    try:
+        injected = at_onset(1)
+    finally:
+        Model.solve_many = solve_many
+    assert off_the_path.done
+    assert injected["r_i"] == pytest.approx(fine["r_i"], rel=1e-12)
+
+
+def test_variants_of_different_exponents_run_as_one_batch():
+    """A sweep over the exponent batches its variants (they share the feedback time); each agrees with
+    its own run to the integration tolerance, its steady state to the Newton tolerance."""
+    exponents = (0.2, 0.6)
+    prots = [protocol({"exponent": n}) for n in exponents]
+    kw = dict(homeostatic_time=T_H, onset_time=T_ON, nodes_per_layer=8, rtol=1e-8)
+    batch = Simulation([Artery([media()])] * 2, prots, **kw)
+    histories, steady = batch.run(T_ON + 0.3), batch.steady_state()
+    for prot, h, st in zip(prots, histories, steady):
+        alone = Simulation(Artery([media()]), prot, **kw)
+        h1 = alone.run(T_ON + 0.3)
+        assert h.t[-1] == h1.t[-1]
+        np.testing.assert_allclose(h["r_i"][-1], h1["r_i"][-1], rtol=1e-7)
+        np.testing.assert_allclose(h["p_i"][-1], h1["p_i"][-1], rtol=1e-7)
+        np.testing.assert_allclose(st["g"], alone.steady_state()["g"], rtol=1e-10)
+    assert histories[1]["p_i"][-1] > histories[0]["p_i"][-1]     # the stronger feedback raised the pressure more
