@@ -1,4 +1,5 @@
-"""The ``biogrowth`` command line (INTERFACE.md): ``run``, ``check``, ``figures``, ``scenes``, ``sweep``.
+"""The ``biogrowth`` command line (INTERFACE.md): ``run``, ``check``, ``figures``, ``scenes``, ``sweep``,
+``continue``.
 
 Exit codes: 0 success; 2 invalid input (scene, arguments, output folder); 3 no equilibrium or a
 failed solve; 1 anything else (an I/O error, or a bug: rerun with ``--debug``); 130 interrupted.
@@ -205,6 +206,7 @@ def build_parser():
     p = sub.add_parser("scenes", help="list the built-in scenes")
     p.set_defaults(func=cmd_scenes)
     add_sweep_command(sub)
+    add_continue_command(sub)
     return parser
 
 
@@ -343,6 +345,61 @@ def add_sweep_command(subparsers):
     p.add_argument("--no-resume", dest="resume", action="store_false",
                    help="run every variant again (default: skip the ones in OUT/sweep.jsonl)")
     p.set_defaults(func=cmd_sweep)
+    return p
+
+
+# ---------------------------------------------------------------------------- continue
+#: what ``biogrowth continue`` writes (branch.json last: it marks a complete branch)
+BRANCH_OUTPUTS = ("branch.csv", "branch.png", "branch.json")
+
+
+def cmd_continue(args):
+    """``biogrowth continue``: follow the grown steady states in one parameter (MODEL.md §13); write
+    OUT/branch.csv, branch.png (the bifurcation diagram) and branch.json (folds, escape, status)."""
+    import matplotlib
+    matplotlib.use("Agg")                           # the command line writes files; it picks the backend
+    import matplotlib.pyplot as plt
+
+    from .studies.continuation import continuation
+
+    values = args.to if args.start is None else (args.start, args.to)
+    with OutputFolder(args.out, BRANCH_OUTPUTS) as out:
+        out.clear()
+        branch = continuation(args.scene, args.parameter, values, max_points=args.max_points, step=args.step,
+                              max_step=args.max_step, progress=args.progress)
+        out.write("branch.csv", branch.to_csv)
+        fig = branch.plot()
+        out.write("branch.png", lambda p: fig.savefig(p, dpi=110))
+        plt.close(fig)
+        text = json.dumps({"scene": str(args.scene), **branch.summary()}, indent=2, allow_nan=False)
+        out.write("branch.json", lambda p: Path(p).write_text(text))
+    print(f"{branch.parameter}: {len(branch)} steady states from {branch.values[0]:.6g} to {branch.values[-1]:.6g}; "
+          f"{branch.status}")
+    for f in branch.folds:
+        print(f"  fold at {branch.parameter} = {f['parameter']:.8g}: r_i = {f['r_i']:.5g} mm, g_inner = "
+              f"{f['g_inner']:.5g}; past it the steady states are unstable")
+    if branch.escape is not None:
+        print(f"  the branch escapes near {branch.parameter} = {branch.escape:.6g} (r_i without bound, no fold)")
+    print(f"wrote {out.path / 'branch.csv'}, branch.png, branch.json")
+    return EXIT_OK
+
+
+def add_continue_command(subparsers):
+    p = subparsers.add_parser("continue", help="follow the grown steady states in one parameter: stability, folds "
+                                               "(branch.csv, branch.png, branch.json)")
+    p.add_argument("scene", help="a scene file or a built-in scene name")
+    p.add_argument("--parameter", required=True, metavar="NAME",
+                   help="named as a sweep names it: a dotted path (layers.0.growth_energy.kappa_g), a short name "
+                        "(kappa_g, k2), or dp0_fraction, fiber_angle, feedback_exponent")
+    p.add_argument("--to", required=True, type=float, metavar="VALUE", help="the end of the range")
+    p.add_argument("--from", dest="start", type=float, default=None, metavar="VALUE",
+                   help="the start of the range (default: the scene's own value)")
+    p.add_argument("--out", default="branch", help="output folder (default: branch)")
+    p.add_argument("--max-points", type=int, default=500, metavar="N", help="at most N points (default 500)")
+    p.add_argument("--step", type=float, default=None, help="first step, as a fraction of the range (default 0.02)")
+    p.add_argument("--max-step", type=float, default=None, help="largest step, as a fraction of the range "
+                                                                "(default 0.05)")
+    p.set_defaults(func=cmd_continue)
     return p
 
 

@@ -261,6 +261,51 @@ def anisotropic(run, fig=None):
     return fig
 
 
+#: the stability figure (MODEL.md §13): the paper's media under pressure feedback, at 8 nodes per layer
+#: (the steady states converged to ~1e-4 there); the map's rows and the exponent it holds
+FEEDBACK = {"isotropic, $\\kappa_g$ = 1 kPa": ("media-neohookean-kg0.001", (0.0, 0.3)),
+            "anisotropic (HGO), $\\kappa_g$ = 1 kPa": ("media-hgo-kg0.001", (0.0, 1.0))}
+MAP_KAPPA = (0.01, 0.1, 1.0, 10.0, 100.0)
+MAP_EXPONENT = 0.1
+
+
+def stability_map(run=None, fig=None):
+    """Will the artery settle? The steady lumen against the pressure feedback exponent (a fold for the
+    isotropic media, none for the anisotropic one), and the map of the isotropic media's stable grown
+    states over kappa_g and the pressure step at exponent MAP_EXPONENT. Continuations, no runs
+    (``run`` is not used)."""
+    from .studies.continuation import continuation
+    from .studies.stability_map import stability_map as study
+
+    fig = new_figure(fig, (14, 4.8))
+    left, right = fig.subplots(1, 2, width_ratios=(1, 1.25))
+    for (label, (name, span)), c in zip(FEEDBACK.items(), COLORS):
+        branch = continuation(name, "feedback_exponent", span, max_step=0.1, nodes_per_layer=8, progress=False)
+        n, r_i, stable = branch.values, branch.column("r_i"), branch.column("stable").astype(bool)
+        left.plot(np.where(stable, n, np.nan), np.where(stable, r_i, np.nan), "-", color=c, label=f"{label}, stable")
+        if not stable.all():
+            left.plot(np.where(~stable, n, np.nan), np.where(~stable, r_i, np.nan), "--", color=c,
+                      label=f"{label}, unstable")
+        for f in branch.folds:
+            left.plot(f["parameter"], f["r_i"], "kx", ms=9, mew=2)
+            left.annotate(f"fold $n^*$ = {f['parameter']:.4f}", (f["parameter"], f["r_i"]), textcoords="offset points",
+                          xytext=(-8, 8), ha="right", fontsize=8)
+    from matplotlib.ticker import LogLocator, ScalarFormatter
+
+    left.set_yscale("log")
+    left.yaxis.set_major_locator(LogLocator(subs=(1.0, 2.0, 5.0)))
+    left.yaxis.set_major_formatter(ScalarFormatter())
+    left.yaxis.set_minor_formatter("")
+    left.set(xlabel="pressure feedback exponent $n$ (-)", ylabel="steady inner radius $r_i$ (mm)",
+             title="grown steady states under $p_i = p (r_i / r_i(t_h))^n$")
+    left.legend(fontsize=7)
+    study(FEEDBACK["isotropic, $\\kappa_g$ = 1 kPa"][0], "kappa_g", MAP_KAPPA, "dp0_fraction", (0.0, 1.0),
+          fixed={"feedback_exponent": MAP_EXPONENT, "run.nodes_per_layer": 8}, max_step=0.1).plot(ax=right)
+    right.set_title(f"isotropic media, $n$ = {MAP_EXPONENT:g}: growth time scale of the stable states", fontsize=10)
+    fig.suptitle("Will the artery settle or run away? (MODEL.md §13, docs/stability.md)")
+    return fig
+
+
 def scenes_of(figure: str) -> list[str]:
     """The built-in scenes behind one figure."""
     return {"fig1": list(SINGLE.values()), "fig1-literal": list(LITERAL.values()),
@@ -269,7 +314,8 @@ def scenes_of(figure: str) -> list[str]:
             "fig5": ["fig5-kappa-step"], "fig6": ["fig6-two-layers"], "fig7": list(FIG7.values()),
             "residual-stress": sorted(set(OPENING.values()) | set(OPENING_ANISOTROPIC.values())
                                       | set(BEFORE_AFTER.values())),
-            "anisotropic": [n + c for n in ANISOTROPIC_SCENES.values() for c in ANISOTROPIC_CASES.values()]}[figure]
+            "anisotropic": [n + c for n in ANISOTROPIC_SCENES.values() for c in ANISOTROPIC_CASES.values()],
+            "stability-map": []}[figure]
 
 
 def _history(name):
@@ -290,7 +336,8 @@ def _history(name):
 
 
 FIGURES = {"fig1": fig1, "fig1-literal": fig1_literal, "fig2": fig2, "fig3": fig3, "fig4": fig4,
-           "fig5": fig5, "fig6": fig6, "fig7": fig7, "residual-stress": residual_stress, "anisotropic": anisotropic}
+           "fig5": fig5, "fig6": fig6, "fig7": fig7, "residual-stress": residual_stress, "anisotropic": anisotropic,
+           "stability-map": stability_map}
 
 
 def make_figures(out, names=None, report=print, workers=None, progress=None) -> list[Path]:

@@ -77,12 +77,11 @@ class Stability:
         return (f"Stability(t={self.t:g}: {state}, slowest rate {self.slowest_rate:.4g}, time scale "
                 f"{self.time_scale:.4g}, {len(self.eigenvalues)} eigenvalues)")
 
-    def plot(self, ax=None, k: int = 3, layers=None):
+    def plot(self, ax=None, k: int = 3):
         """The ``k`` slowest mode shapes ``g(R)``; returns the Figure (a new one unless ``ax`` is given)."""
-        import matplotlib.pyplot as plt
+        from .plotting import new_axes
 
-        fig = ax.figure if ax is not None else plt.figure(figsize=(6, 4), layout="constrained")
-        ax = ax if ax is not None else fig.add_subplot()
+        fig, ax = new_axes(ax, figsize=(6, 4))
         for j in range(min(k, len(self.eigenvalues))):
             s = self.eigenvalues[j]
             label = f"$s_{j + 1}$ = {s.real:.4g}" + (f" {s.imag:+.3g}i" if s.imag else "")

@@ -268,6 +268,8 @@ def doc_runs(tmp_path_factory):
     runs["tutorial"] = [[sys.executable, str(_materialise(DOCS / "tutorial.md", tutorial))]], tutorial
     residual = tmp_path_factory.mktemp("residual-stress")
     runs["residual-stress"] = [[sys.executable, str(_materialise(DOCS / "residual-stress.md", residual))]], residual
+    stability = tmp_path_factory.mktemp("stability")
+    runs["stability"] = [[sys.executable, str(_materialise(DOCS / "stability.md", stability))]], stability
     howto = tmp_path_factory.mktemp("howto")
     target = howto / "tests" / "constitutive"
     target.mkdir(parents=True)
@@ -304,7 +306,7 @@ def doc_runs(tmp_path_factory):
             proc.kill()
 
 
-@pytest.mark.parametrize("key", ["tutorial", "residual-stress", "howto", "howto-contract"])
+@pytest.mark.parametrize("key", ["tutorial", "residual-stress", "stability", "howto", "howto-contract"])
 def test_the_pages_code_runs(doc_runs, key):
     code, out = doc_runs(key)
     assert code == 0, f"the code of docs/{key} failed:\n{out[-4000:]}"

@@ -32,6 +32,11 @@ def test_figure_uses_only_its_declared_builtin_scenes(figure, short_history):
     # a built-in scene, or one grown in given directions: "scene@r,t,z" (MODEL.md §11)
     assert {name.partition("@")[0] for name in asked} <= set(builtin_scenes())
     for ax in fig.axes:     # every panel's axes are labelled (on it or on a panel sharing the axis)
+        bar = getattr(ax, "_colorbar", None)
+        if bar is not None:                  # a colour bar: labelled along its long side, with units
+            label = bar.ax.get_ylabel() if bar.orientation == "vertical" else bar.ax.get_xlabel()
+            assert "(" in label, (figure, "colour bar")
+            continue
         xs = [a.get_xlabel() for a in ax.get_shared_x_axes().get_siblings(ax)]
         ys = [a.get_ylabel() for a in ax.get_shared_y_axes().get_siblings(ax)]
         assert any(xs) and any(ys), (figure, ax.get_title())

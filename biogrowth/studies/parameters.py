@@ -10,7 +10,9 @@ A parameter is named by
 * a derived parameter (:data:`DERIVED`): ``fiber_angle`` (fibre families at +-angle, every HGO
   layer, or ``layers.N.fiber_angle`` for one) and ``dp0_fraction`` (the paper's pressure
   ``[[0, 0], [t_h, p0], [t_on, (1 + f) p0], [t_end, (1 + f) p0]]``, ``p0`` the base pressure at
-  the homeostatic time ``t_h``, ``t_on`` the onset, ``t_end`` the variant's end time).
+  the homeostatic time ``t_h``, ``t_on`` the onset, ``t_end`` the variant's end time), and
+  ``feedback_exponent`` (``loading.pressure_feedback.exponent``, the feedback added from ``t_h``
+  when the scene has none; MODEL.md §13).
 
 Plain paths are applied first (in the order given), then the derived parameters.
 :func:`resolve_parameter` checks a name against a complete scene mapping once
@@ -75,9 +77,17 @@ def _set_fiber_angle(scene: dict, value, layers=None):
         raise InvalidInputError("fiber_angle: no layer of the scene has fiber_angles (an HGO law)")
 
 
+def _set_feedback_exponent(scene: dict, value, layers=None):
+    """The pressure feedback's exponent ``n`` (MODEL.md §13), the feedback added (from ``t_h``) if the scene
+    has none: ``loading.pressure_feedback.exponent`` of a scene that may lack the key."""
+    feedback = scene["loading"].get("pressure_feedback") or {}
+    scene["loading"]["pressure_feedback"] = {**feedback, "exponent": _scalar(value, "feedback_exponent")}
+
+
 #: derived parameters: name -> ``f(scene_dict, value, layers)``, applied after the plain paths, in
 #: this order; ``layers`` is None (every layer) or the layer indices of a ``layers.N.name`` path
-DERIVED = {"fiber_angle": _set_fiber_angle, "dp0_fraction": _set_dp0_fraction}
+DERIVED = {"fiber_angle": _set_fiber_angle, "dp0_fraction": _set_dp0_fraction,
+           "feedback_exponent": _set_feedback_exponent}
 #: derived parameters that may stand at the end of a ``layers.N.`` path
 LAYER_DERIVED = {"fiber_angle"}
 
