@@ -30,8 +30,9 @@ class Stability:
     """The linear stability of one grown steady state (MODEL.md §13); :func:`stability` makes it.
 
     ``eigenvalues`` are all the ``s_j`` of ``A v = s K W v``, rightmost first; ``shapes[j]`` is the
-    mode ``g(R)`` of ``s_j`` at the nodes ``R`` (real, largest component +1; for a complex pair the
-    real part of the eigenvector in that phase). ``radial_stiffness``, ``axial_stiffness``: of the
+    mode of ``s_j``, the growth unknowns ``(m, N)`` at the nodes ``R`` (one row per growing
+    direction; isotropic growth: the one ``g(R)``; real, largest component +1; for a complex pair
+    the real part of the eigenvector in that phase). ``radial_stiffness``, ``axial_stiffness``: of the
     equilibrium (:meth:`Model.stiffness`; inf when the stretch is given).
     """
 
@@ -41,6 +42,7 @@ class Stability:
     R: np.ndarray
     radial_stiffness: float
     axial_stiffness: float
+    components: tuple = ("g",)      # the names of the growth unknowns: ("g",), or the growing directions
 
     @property
     def elastic(self) -> bool:
@@ -78,18 +80,19 @@ class Stability:
                 f"{self.time_scale:.4g}, {len(self.eigenvalues)} eigenvalues)")
 
     def plot(self, ax=None, k: int = 3):
-        """The ``k`` slowest mode shapes ``g(R)``; returns the Figure (a new one unless ``ax`` is given)."""
+        """The ``k`` slowest mode shapes (a line per growing direction); returns the Figure (a new one
+        unless ``ax`` is given)."""
         from .plotting import new_axes
 
         fig, ax = new_axes(ax, figsize=(6, 4))
         for j in range(min(k, len(self.eigenvalues))):
             s = self.eigenvalues[j]
             label = f"$s_{j + 1}$ = {s.real:.4g}" + (f" {s.imag:+.3g}i" if s.imag else "")
-            for shape in np.reshape(self.shapes[j], (-1, len(self.R))):
-                ax.plot(self.R, shape, marker=".", label=label)
-                label = None
+            for shape, name, style in zip(np.reshape(self.shapes[j], (-1, len(self.R))), self.components, "-:-."):
+                ax.plot(self.R, shape, style, marker=".", color=f"C{j}",
+                        label=label + ("" if name == "g" else f", $g_{name}$"))
         ax.axhline(0.0, color="0.7", lw=0.8)
-        ax.set(xlabel="reference radius $R$ (mm)", ylabel="mode shape $g(R)$ (-, largest = 1)",
+        ax.set(xlabel="reference radius $R$ (mm)", ylabel="mode shape of the growth factors (-, largest = 1)",
                title=f"slowest growth modes of the steady state at t = {self.t:g}")
         ax.legend(fontsize=8)
         return fig
@@ -109,7 +112,8 @@ def analyse(system, rates, t) -> list[Stability]:
         shapes = system.g_of(shapes.T)
         shapes = shapes / np.max(np.abs(shapes.reshape(len(s), -1)), axis=1).reshape((-1,) + (1,) * (shapes.ndim - 1))
         out.append(Stability(t=float(t), eigenvalues=s, shapes=shapes, R=system.model.grid.R.copy(),
-                             radial_stiffness=float(radial[v]), axial_stiffness=float(axial[v])))
+                             radial_stiffness=float(radial[v]), axial_stiffness=float(axial[v]),
+                             components=tuple(system.model.growth_kinematics.components)))
     return out
 
 

@@ -676,8 +676,14 @@ class Simulation:
         there first (no growth before onset). ``guess``: ``g`` per degree of freedom (default: the current one).
         """
         system, t, _, _, r = self.steady_solution(t, guess)
-        # a steady state has no history: its bookkeeping integrals are zero
-        return self._one(self._states([t], r.fields, system.loads([t]), r.gdot, r.energy,
+        return self.steady_state_of(system, r, t)
+
+    def steady_state_of(self, system, rates, t):
+        """The :class:`State` (one per variant) of steady ``rates`` of ``system`` at ``t``, as
+        :meth:`steady_state` returns it: no history behind it, so its bookkeeping integrals are zero
+        (and its stored energy too where ``rates`` do not carry it)."""
+        energy = np.zeros(self.variants) if rates.energy is None else rates.energy
+        return self._one(self._states([t], rates.fields, system.loads([t]), rates.gdot, energy,
                                       np.zeros((self.variants, N_BOOK))))
 
     def freeze(self, guess=None):

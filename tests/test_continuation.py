@@ -16,6 +16,7 @@ import numpy as np
 import pytest
 
 import biogrowth as bg
+from biogrowth.scene import _summary_row
 from biogrowth.studies import apply_parameters, base_dict
 from biogrowth.studies.continuation import continuation
 
@@ -34,8 +35,11 @@ def direct(base, parameter, value, guess=None):
     return sim, sim.steady_state(sc.run.end_time, guess=guess)
 
 
-def test_a_branch_without_a_fold_agrees_with_direct_steady_states():
+@pytest.mark.parametrize("directions", [None, ["t", "z"]], ids=["isotropic growth", "anisotropic [t, z]"])
+def test_a_branch_without_a_fold_agrees_with_direct_steady_states(directions):
     base = scene("media-hgo-kg0.001")
+    if directions:
+        base["growth"]["directions"] = directions
     branch = continuation(base, "kappa_g", 4.0, max_step=0.2)
     assert branch.status == "reached kappa_g = 4" and not branch.folds and branch.escape is None
     assert branch.values[0] == 1.0 and branch.values[-1] == 4.0 and 6 <= len(branch) <= 12
@@ -44,15 +48,17 @@ def test_a_branch_without_a_fold_agrees_with_direct_steady_states():
         sim, state = direct(base, "kappa_g", p["parameter"])
         for name in ("r_i", "r_o", "thickness", "lam", "p_i"):
             assert p[name] == pytest.approx(state[name], rel=1e-8), (p["parameter"], name)
-        assert p["g_inner"] == pytest.approx(state["g"][0], rel=1e-8)
-        assert p["g_outer"] == pytest.approx(state["g"][-1], rel=1e-8)
-        assert p["hoop_inner"] == pytest.approx(state["sigma_tt"][0], rel=1e-8)
+        summary = _summary_row(state, sim.artery, sim.model.grid.slices)
+        for name in ("g_inner", "g_outer", "hoop_inner", "hoop_outer") + (("g_t_inner", "g_z_outer") if directions else ()):
+            assert p[name] == pytest.approx(summary[name], rel=1e-8), name
         ref = bg.stability(sim, t=20.0)
         np.testing.assert_allclose(st.eigenvalues[:3], ref.eigenvalues[:3], rtol=1e-7)
         assert p["stable"] and p["slowest_rate"] == st.slowest_rate
-    # a stiffer growth energy grows less, and settles faster
-    assert np.all(np.diff(branch.column("g_inner")) < 0)
-    assert np.all(np.diff(branch.column("slowest_rate")) < 0)
+    if directions is None:              # isotropic growth: a stiffer growth energy grows less, and settles faster
+        assert np.all(np.diff(branch.column("g_inner")) < 0)
+        assert np.all(np.diff(branch.column("slowest_rate")) < 0)
+    else:                               # the mode shapes are per growing direction
+        assert branch.stability[0].shapes.shape[1:] == (2, 8)
 
 
 def test_the_fold_agrees_with_brute_force_steady_solves():

@@ -38,16 +38,17 @@ def simulation(artery, feedback=None, nodes=8, **kw):
 
 
 CASES = {
-    "one layer": (lambda: Artery([media()]), None),
-    "one layer, feedback": (lambda: Artery([media()]), {"exponent": 0.4}),
-    "two layers, gradient": (lambda: Artery([media(kappa_hat=0.01), adventitia(kappa_hat=0.02)]), None),
+    "one layer": (lambda: Artery([media()]), None, None),
+    "one layer, feedback": (lambda: Artery([media()]), {"exponent": 0.4}, None),
+    "two layers, gradient": (lambda: Artery([media(kappa_hat=0.01), adventitia(kappa_hat=0.02)]), None, None),
+    "anisotropic [t, z]": (lambda: Artery([media()]), None, ["t", "z"]),
 }
 
 
 @pytest.mark.parametrize("case", CASES)
 def test_eigenvalues_match_a_finite_difference_linearisation(case):
-    make, feedback = CASES[case]
-    sim = simulation(make(), feedback)
+    make, feedback, directions = CASES[case]
+    sim = simulation(make(), feedback, directions=directions)
     st = bg.stability(sim, t=T_ON + 1.0)
     system, t, u, _, _ = sim.steady_solution(T_ON + 1.0)
     u = u[0]
@@ -74,7 +75,7 @@ def test_the_approach_to_the_steady_state_decays_at_the_slowest_rate(case):
     rate of the slowest eigenvalue. It is measured over two time scales from ``k`` time scales after
     onset, ``k`` large enough that the next mode's share is below 1e-5 and |g - g*| ~ 1e-5..1e-6
     (its nonlinear share of the rate as small)."""
-    make, _ = CASES[case]
+    make, _, _ = CASES[case]
     st = bg.stability(simulation(make(), rtol=1e-10), t=T_ON + 1.0)
     tau = st.time_scale
     gap = st.eigenvalues[1].real / st.slowest_rate - 1.0

@@ -194,12 +194,14 @@ class Branch:
                 f"folds at {folds}{esc}; {self.status})")
 
     def csv_text(self) -> str:
+        """One row per steady state: :data:`COLUMNS`, then any per-direction quantities (anisotropic growth)."""
+        columns = list(COLUMNS) + [c for c in (self.points[0] if self.points else {}) if c not in COLUMNS]
         buf = io.StringIO()
         writer = csv.writer(buf, lineterminator="\n")
-        writer.writerow(COLUMNS)
+        writer.writerow(columns)
         for p in self.points:
             writer.writerow(["" if p[c] is None else repr(p[c]) if isinstance(p[c], float) else p[c]
-                             for c in COLUMNS])
+                             for c in columns])
         return buf.getvalue()
 
     def to_csv(self, path):
@@ -253,18 +255,19 @@ class Branch:
         return fig
 
 
-def _row(system, r, t, value, kind, st, tangent_l):
-    """A point of the branch: what summary.json reports of a steady state, and its stability."""
-    fl = r.fields.take(0)
-    p = system.loads([t]).applied(np.atleast_1d(fl.s))[0][0]
-    hoop = fl.sigma_rr + fl.local.tau[0]
+def _row(sim, system, r, t, value, kind, st, tangent_l):
+    """A point of the branch: what summary.json reports of a steady state (per direction too, for
+    anisotropic growth; not per layer), and its stability."""
+    from ..scene import _summary_row
+
+    row = {"parameter": float(value), "kind": kind}
+    row.update(_summary_row(sim.steady_state_of(system, r, t), sim.artery, sim.model.grid.slices))
+    row.pop("layers")
     tau = st.time_scale
-    return {"parameter": float(value), "kind": kind, "r_i": float(fl.r[0]), "r_o": float(fl.r[-1]),
-            "thickness": float(fl.r[-1] - fl.r[0]), "lam": float(fl.lam), "N": float(fl.N), "p_i": float(p),
-            "g_inner": float(fl.g[0]), "g_outer": float(fl.g[-1]), "hoop_inner": float(hoop[0]),
-            "hoop_outer": float(hoop[-1]), "stable": st.stable, "elastic": st.elastic,
-            "slowest_rate": st.slowest_rate, "time_scale": tau if math.isfinite(tau) else None,
-            "unstable_modes": int(np.sum(st.eigenvalues.real > 0)), "dparameter_ds": float(tangent_l)}
+    row.update(stable=st.stable, elastic=st.elastic, slowest_rate=st.slowest_rate,
+               time_scale=tau if math.isfinite(tau) else None, unstable_modes=int(np.sum(st.eigenvalues.real > 0)),
+               dparameter_ds=float(tangent_l))
+    return row
 
 
 def continuation(scene, parameter, values_or_range, *, t=None, step=None, max_step=None, max_points=500,
@@ -382,7 +385,7 @@ def continuation(scene, parameter, values_or_range, *, t=None, step=None, max_st
 
     def record(kind, w, system, r, T_l):
         st = analyse(system, r, t)[0]
-        branch.points.append(_row(system, r, t, w[-1] * scale, kind, st, T_l))
+        branch.points.append(_row(problems.simulation(w[-1] * scale), system, r, t, w[-1] * scale, kind, st, T_l))
         branch.stability.append(st)
         if kind == "fold":
             branch.folds.append(branch.points[-1])

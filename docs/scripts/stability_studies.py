@@ -9,6 +9,8 @@
    exponent n (8, 12 and 16 nodes), folds, the near-fold of the anisotropic media, the escape.
 3. The stability map of the isotropic media under feedback n = 0.1 over kappa_g and the pressure
    step (the figure ``biogrowth figures --only stability-map``), and time runs either side of the fold.
+4. Anisotropic growth: the stability of the grown state per set of growing directions, and the
+   branch in the feedback exponent.
 """
 from __future__ import annotations
 
@@ -102,7 +104,32 @@ def the_map():
                   f"{str(err)[:90]}...")
 
 
+def anisotropic():
+    print("\n## 4. Anisotropic growth (MODEL.md §11), media-hgo-kg0.001\n")
+    print("| directions | stable | s_1 | tau | g_r, g_t, g_z at R_i | r_i (mm) | feedback branch (n from 0) |")
+    print("|---|---|---|---|---|---|---|")
+    for dirs in (["t"], ["z"], ["t", "z"], ["r"], ["r", "t", "z"]):
+        d = base_dict("media-hgo-kg0.001")
+        d["growth"]["directions"] = dirs
+        sim = bg.load_scene(d).simulation()
+        try:
+            st = bg.stability(sim, t=20.0)
+            ss = sim.steady_state(20.0)
+        except bg.BiogrowthError as err:
+            print(f"| {dirs} | no steady state found | | | | | {str(err)[:60]}... |")
+            continue
+        try:
+            b = continuation(d, "feedback_exponent", (0.0, 1.0), nodes_per_layer=8, max_points=300, progress=False)
+            branch = b.status
+        except bg.BiogrowthError as err:
+            branch = f"{type(err).__name__}"
+        ends = ", ".join(f"{float(ss[k][0]):.4g}" for k in ("g_r", "g_t", "g_z"))
+        print(f"| {dirs} | {st.stable} | {st.slowest_rate:.4g} | {st.time_scale:.4g} | {ends} | {float(ss['r_i']):.4g} | "
+              f"{branch} |")
+
+
 if __name__ == "__main__":
     time_scales()
     critical_exponent()
     the_map()
+    anisotropic()
