@@ -206,6 +206,9 @@ class History:
             # state ends the previous one, and only g (the state itself) is continuous there
             if name in RATES or seg[idx[0] - 1] == seg[idx[0]] or len(idx) == 1:
                 idx = np.concatenate([[idx[0] - 1], idx])
+            # a state a rounding error after another (an output time next to a stage) adds no information
+            # to the polynomial, only ill-conditioning: interpolate through the first of them
+            idx = idx[np.concatenate([[True], np.diff(times[idx]) > self.MERGE_TOL * max(1.0, abs(t))])]
             out = lagrange(times[idx], [t])[0] @ values[idx].reshape(len(idx), -1)
             return float(out[0]) if values.ndim == 1 else out.reshape(values.shape[1:])
         # the state at a restart ends one segment and starts the next: rates may jump there

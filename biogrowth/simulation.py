@@ -6,7 +6,8 @@ point ``M_h(R) = M(R, t_h)`` is frozen at ``homeostatic_time``. From onset the g
 (:mod:`biogrowth.evolution`) is integrated by an implicit, stiffly stable method with error
 control -- by default Radau IIA collocation with the equilibrium as its algebraic constraint
 (:mod:`biogrowth.collocation`) -- restarted exactly at every event: protocol kinks, parameter
-steps, the switch to force control and the requested output times.
+steps, the switch to force control and the times given to ``advance``. An output time inside a
+growth step is served by that step's dense output (its collocation polynomial), not by a restart.
 """
 from __future__ import annotations
 
@@ -21,8 +22,8 @@ from .errors import (BiogrowthError, GrowthRunawayError, InvalidInputError, Inva
 from .collocation import Collocation
 from .evolution import BOOK_NAMES, N_BOOK, GrowthSystem, _inverse
 from .growth_kinematics import DIRECTIONS
-from .history import History, State, growth_fields
-from .mechanics import TWO_PI, Loads, Model, _batch
+from .history import History, State, growth_fields, lagrange
+from .mechanics import TWO_PI, Loads, Model, _batch, layer_shape
 from .protocol import Protocol
 
 #: time integrators by name. "collocation" (the default) is biogrowth's own Radau IIA collocation of the
@@ -160,6 +161,7 @@ class Simulation:
         self.r_frozen = None
         self.r_onset = None                 # r_i at onset per variant, the scale of a runaway
         self._steady_last = None            # (t, u, y) of the steady state solved last
+        self._stops = set()                 # the times given to advance(): the integrator stops there
         self.steps = 0
         self.wall_time = 0.0
         self._solver = None
@@ -179,13 +181,22 @@ class Simulation:
 
     # ------------------------------------------------------------------ events and loads
     def events(self, t_end):
-        times = {0.0, self.homeostatic_time, self.onset_time, float(t_end)}
-        times |= set(self.output_times)
+        """The times the integrator stops at exactly (and restarts from): the growth times, ``t_end``, the
+        protocol's and the laws' breakpoints, the times given to :meth:`advance`, and the output times it
+        does not serve from its dense output (:meth:`_dense`)."""
+        times = {0.0, self.homeostatic_time, self.onset_time, float(t_end)} | self._stops
+        times |= {t for t in self.output_times if not self._dense(t)}
         for protocol, artery in zip(self.protocols, self.arteries):
             times |= set(protocol.breakpoints)
             for layer in artery:
                 times |= set(layer.growth_energy.breakpoints())
         return sorted(t for t in times if 0.0 <= t <= t_end)
+
+    def _dense(self, t):
+        """Is the output time ``t`` served by the dense output of the collocation step that covers it (a state
+        recorded there, solved at the step's polynomial, the integrator not restarted)? Past onset, yes; the
+        scipy methods and the equilibria before onset stop there instead."""
+        return self.method == "collocation" and t > self.onset_time
 
     def _laws(self, t_mid):
         return self.model.growth_laws(t_mid)
@@ -606,16 +617,50 @@ class Simulation:
         if self.steps >= self.max_steps:
             raise SolverError(f"the step limit max_steps = {self.max_steps} was reached at t = {self.t:g} "
                               f"({self.method})", time=self.t, history=self.history)
+        start = (self.t, self.u, solver.y.copy(), self.q)
         step = solver.step()
         rates, k = step.rates, len(step.times)
         self._check_stable(rates.h_y, step.times, step.loads)
         self._check_runaway(rates.fields, rates.h_y, rates.h_scale, step.times)
         self._step_id += 1
-        state = self._record(self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy,
-                                          step.q.reshape(self.variants * k, -1)), self._step_id)
+        states = self._states(step.times, rates.fields, step.loads, rates.gdot, rates.energy,
+                              step.q.reshape(self.variants * k, -1))
+        outputs = [t for t in self.output_times if start[0] < t < step.times[-1] and self._dense(t)
+                   and t not in step.times]
+        if outputs:
+            states = self._with_outputs(states, step, start, outputs)
+        state = self._record(states, self._step_id)
         self.t, self.u, self.q = solver.t, solver.u.copy(), solver.q.copy()
         self._accepted(rates.fields, self._last_of(k), solver.status == "finished", t_next)
         return state
+
+    def _with_outputs(self, states, step, start, outputs):
+        """The stage states of a collocation ``step`` (variant-major) with the states at the output times
+        inside it put in their places: ``u`` and the bookkeeping from the step's collocation polynomial
+        through its ``start`` ``(t0, u0, y0, q0)`` and its stages (the dense output, within the step's
+        tolerance), the equilibrium solved there from the polynomial's ``y``, and the rates at that state."""
+        m, system, V, k = self.model, self._system, self.variants, len(step.times)
+        t0, u0, y0, q0 = start
+        times = np.asarray(outputs, dtype=float)
+        weights = lagrange(np.concatenate([[t0], step.times]), times)            # (outputs, 1 + stages)
+
+        def dense(a0, stages):                        # (V, ...) and (V, k, ...) -> (V len(times), ...)
+            both = np.concatenate([a0[:, None], stages], axis=1)
+            return np.einsum("oj,vj...->vo...", weights, both).reshape((V * len(times),) + a0.shape[1:])
+
+        u, y, book = dense(u0, step.U), dense(y0, step.Y), dense(q0, step.q)
+        system.check_growth(m.growth_of(u), float(times[0]))
+        loads = system.loads(times)
+        fl = m.solve_many(m.growth_of(u), loads, system.growth, (y[:, 0], y[:, -1]),
+                          tol=system.tol or m.EQUILIBRIUM_TOL, time=np.tile(times, V))
+        r = system.evaluate(u, system.unknowns(fl.s, fl.lam, loads.mode), times, loads=loads)
+        extra = self._states(times, r.fields, loads, r.gdot, r.energy, book)
+        per = len(times)
+        out = []
+        for v in range(V):                            # in time order within each variant
+            mine = states[v * k:(v + 1) * k] + extra[v * per:(v + 1) * per]
+            out.extend(sorted(mine, key=lambda st: st.t))
+        return out
 
     def advance(self, t):
         """Integrate exactly to ``t`` (an event is placed there); returns the state at ``t``."""
@@ -624,6 +669,8 @@ class Simulation:
             self.output_times = sorted(self.output_times + [t])
             for h in self.histories:
                 h.meta["output_times"] = self.output_times
+        if t not in self._stops:
+            self._stops.add(t)
             self._solver = None          # restart exactly from the last accepted state
         while self.t < t:
             self.step(t)

@@ -249,3 +249,51 @@ def test_a_step_that_starts_at_rest_converges_at_once():
     while col.status == "running":
         col.step()
     np.testing.assert_allclose(col.u[0], u, rtol=1e-9)
+
+
+# ---------------------------------------------------------------------------- output times from the dense output
+def test_output_times_inside_growth_are_served_by_the_dense_output_not_by_restarts():
+    """Output times past onset do not stop the integrator (issue 18): the steps are those of a run without
+    them, and the state at each is recorded, solved at the step's collocation polynomial -- in equilibrium,
+    and within the tolerance of a run that stops there exactly (advance)."""
+    outputs = [10.3, 11.0, 12.0, 15.0]
+    sim, _ = paper_simulation(output_times=outputs)
+    h = sim.run(20.0)
+    plain, _ = paper_simulation()
+    h0 = plain.run(20.0)
+    assert sim.steps == plain.steps and len(h) == len(h0) + len(outputs)
+    assert np.array_equal(h["segment"][-1], h0["segment"][-1])            # no restart
+    stopped, _ = paper_simulation()
+    for t in outputs:
+        k = np.flatnonzero(h.t == t)
+        assert len(k) == 1 and h["step"][k[0]] >= 0                      # a state of the covering step
+        exact = stopped.advance(t)
+        for name in ("g", "r", "sigma_tt"):
+            np.testing.assert_allclose(h[name][k[0]], exact[name], rtol=3e-6)
+        np.testing.assert_allclose(h["lam"][k[0]], exact["lam"], rtol=3e-6)
+    # the recorded output state is an equilibrium of its own g (solved, not interpolated)
+    m = sim.model
+    k = int(np.flatnonzero(h.t == 11.0)[0])
+    state = h.state(k)
+    load = sim.protocol.load(11.0, 11.0, float(sim.N_frozen[0]))
+    fl = m.solve(state["g"][None], load, m.growth_laws(11.0), (state["r_i"] ** 2, state["lam"]))
+    np.testing.assert_allclose(fl.r, state["r"], rtol=1e-9)
+    # dense output between the stages passes through the recorded output state
+    np.testing.assert_allclose(h.at(11.0, "g"), state["g"], rtol=0, atol=0)
+    t = 0.5 * (h.t[k] + h.t[k + 1])
+    np.testing.assert_allclose(h.at(t, "g"), h0.at(t, "g"), rtol=1e-9)
+
+
+def test_advance_still_stops_exactly_at_its_time():
+    """advance(t) leaves the simulation at t (its state, not a dense one), also at an output time."""
+    sim, _ = paper_simulation(output_times=[11.0])
+    sim.run(10.5)
+    first = sim._segment
+    state = sim.advance(11.0)
+    assert sim.t == 11.0 and state.t == 11.0 and sim.history["step"][-1] >= 0 and sim._segment == first + 1
+    sim.run(12.0)
+    assert sim._segment == first + 2                                      # restarted at 11
+    once, _ = paper_simulation(output_times=[11.0])
+    once.run(10.5)
+    once.run(12.0)
+    assert once._segment == first + 1                                     # served densely, no stop
