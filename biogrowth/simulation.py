@@ -898,8 +898,27 @@ class Simulation:
 NODE_LADDER = (6, 8, 10, 12, 16, 20, 24, 32, 40, 48, 64)
 
 
+#: node counts chosen by :func:`choose_nodes`, by the scene's shape (:func:`_scene_key`): at most this many
+NODE_CACHE_SIZE = 256
+_node_cache: dict = {}
+
+
+def _scene_key(artery, protocol, homeostatic_time, onset_time, t_end, rtol, directions):
+    """What the node count of :func:`choose_nodes` depends on, as a hashable key: the layers (radii,
+    eigenstrains, the laws' classes and parameters), the protocol, the times, ``rtol`` and the growth
+    kinematics. A law's repr names its parameters (a user's law without them: its identity)."""
+    layers = tuple((repr(sorted(layer_shape(layer).items())), type(layer.elastic), repr(layer.elastic),
+                    type(layer.growth_energy), repr(layer.growth_energy), type(layer.dissipation),
+                    repr(layer.dissipation)) for layer in artery)
+    return (layers, repr(protocol.to_scene()), float(homeostatic_time), float(onset_time), float(t_end),
+            float(rtol), repr(directions if directions is None or isinstance(directions, str) else
+                              getattr(directions, "components", list(directions))))
+
+
 def choose_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol, directions=None) -> int:
-    """A node count per layer whose spatial error is below ``rtol / 10``.
+    """A node count per layer whose spatial error is below ``rtol / 10``; remembered by the scene's shape
+    (:func:`_scene_key`), so that a scene run again (a benchmark, a notebook cell, a study) does not
+    solve its probes again.
 
     The error is estimated a posteriori on the grown steady state under the load at ``t_end``
     (or the equilibrium there, if nothing grows by then): with exponential convergence the
@@ -909,6 +928,16 @@ def choose_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol, di
     boundary, where boundary layers of the gradient term sit (MODEL.md §6). A scene whose growth has no
     steady state (it runs away, MODEL.md §11) is resolved at onset instead.
     """
+    key = _scene_key(artery, protocol, homeostatic_time, onset_time, t_end, rtol, directions)
+    if key not in _node_cache:
+        if len(_node_cache) >= NODE_CACHE_SIZE:
+            _node_cache.pop(next(iter(_node_cache)))           # the oldest
+        _node_cache[key] = _probe_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol, directions)
+    return _node_cache[key]
+
+
+def _probe_nodes(artery, protocol, homeostatic_time, onset_time, t_end, rtol, directions):
+    """:func:`choose_nodes` without its memory: the probes up the ladder."""
     previous, grows = None, t_end > onset_time
     ladder = [n for n in NODE_LADDER if n * len(artery) <= MAX_NODES]
     for n in ladder:
