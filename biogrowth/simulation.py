@@ -13,8 +13,9 @@ from __future__ import annotations
 
 import time as _time
 
+from collections.abc import Mapping
+
 import numpy as np
-from scipy.integrate import BDF, DOP853, LSODA, RK23, RK45, Radau
 
 from .artery import Artery
 from .errors import (BiogrowthError, GrowthRunawayError, InvalidInputError, InvalidTypeError, NoEquilibriumError,
@@ -31,8 +32,28 @@ from .protocol import Protocol
 #: classes on the ODE with the equilibrium solved inside the right-hand side (implicit ones get the exact
 #: Jacobian). On the paper scenes the default takes 11-42x less time than BDF at the same rtol and nodes,
 #: with errors of the same order, below rtol (docs/performance.md)
-METHODS = {"collocation": Collocation, "Radau": Radau, "BDF": BDF, "LSODA": LSODA, "RK45": RK45, "RK23": RK23,
-           "DOP853": DOP853}
+class _Methods(Mapping):
+    """Name -> integrator class; scipy's are imported when one is first asked for (``scipy.integrate`` takes
+    ~0.3 s to import, and a default run never needs it)."""
+
+    NAMES = ("collocation", "Radau", "BDF", "LSODA", "RK45", "RK23", "DOP853")
+
+    def __getitem__(self, name):
+        if name not in self.NAMES:
+            raise KeyError(name)
+        if name == "collocation":
+            return Collocation
+        import scipy.integrate
+        return getattr(scipy.integrate, name)
+
+    def __iter__(self):
+        return iter(self.NAMES)
+
+    def __len__(self):
+        return len(self.NAMES)
+
+
+METHODS = _Methods()
 IMPLICIT = {"collocation", "Radau", "BDF", "LSODA"}
 #: growth ran away when r_i exceeds this multiple of its value at onset (MODEL.md §13: past a fold the wall
 #: has no grown steady state and grows without bound; no growth that settles comes near it) while the wall
