@@ -38,6 +38,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from .artery import Artery
+from .compiled import CompiledFields
 from .constitutive import expand, stack
 from .errors import InvalidInputError, NoEquilibriumError, SolverError
 from .growth_kinematics import growth_kinematics
@@ -201,6 +202,26 @@ class Fields:
         return _take(self, k)
 
 
+def _compiled_fields(q, s, lam, arrays, derivatives) -> Fields:
+    """:class:`Fields` from the arrays of the compiled evaluation (:mod:`biogrowth.compiled`), as
+    :meth:`Model.fields` gives them at the ``derivatives`` asked for."""
+    (r, dvdR, _, W, Wi, sig, tau, dtau, psi_g, psi_gg, P, P_scale, N, sigma_rr, p, M_a, M, force, P_y, N_y, F_y,
+     P_g, N_g, F_g, _) = arrays
+    second = derivatives != "none"
+    zeros = np.zeros((q.shape[0], q.shape[1], 2, q.shape[2])) if second else None
+    loc = Local(W=W, sig=sig, psi_g=psi_g, Wi=Wi, tau=tau, dtau=dtau if second else None, tau_g=zeros,
+                psi_ge=zeros, psi_gg=psi_gg if second else None)
+    out = Fields(g=q, s=s, lam=lam, r=r, dvdR=dvdR, local=loc, P=P, P_scale=P_scale, N=N, sigma_rr=sigma_rr, p=p,
+                 M_a=M_a, M=M, force=force)
+    if second:
+        out.P_y, out.N_y = P_y, N_y
+    if derivatives in ("y", "g"):
+        out.F_y, out.P_g, out.N_g = F_y, P_g, N_g
+    if derivatives == "g":
+        out.F_g = F_g
+    return out
+
+
 def layer_shape(layer) -> dict:
     """What the layers of batched variants must share (beyond their laws' structure), by scene key."""
     return {"name": layer.name, "inner_radius": layer.inner_radius, "outer_radius": layer.outer_radius,
@@ -307,6 +328,8 @@ class Model:
         self.m = kin.m
         self.n_dof = kin.m * next_dof
         self.coupled = any(layer.growth_energy.has_gradient for layer in artery)
+        #: the compiled evaluation of :meth:`fields` for the built-in laws (:mod:`biogrowth.compiled`), or None
+        self.compiled = CompiledFields.of(self)
 
     def growth_of(self, u):
         """The growth unknowns at the nodes ``(..., m, N)`` of degrees of freedom ``u`` ``(..., n_dof)``."""
@@ -398,6 +421,10 @@ class Model:
             return self.fields(q[None], np.array([s], dtype=float), np.array([lam], dtype=float), growth,
                                derivatives).take(0)
         s, lam = np.asarray(s, dtype=float), np.asarray(lam, dtype=float)
+        if self.compiled is not None:
+            arrays = self.compiled(q, s, lam, growth, derivatives)
+            if arrays is not None:
+                return _compiled_fields(q, s, lam, arrays, derivatives)
         grid, kin = self.grid, self.growth_kinematics
         R, w, Q, QT = grid.R, grid.w, grid.Q, self._QT
         B, m, N = q.shape
