@@ -10,7 +10,8 @@
    interleaved: ``Simulation.steady_solution`` from ``g = 1`` (what ``run.steady_state`` does)
    against ``biogrowth.linear_stability.analyse`` at the solved state (one evaluation with the
    Jacobian and the eigenvalues) and against ``bg.stability(sim)`` (the same plus the Newton
-   check of the steady state it starts from). Medians of ``--repeats`` x 10.
+   check of the steady state it starts from). Medians of ``--repeats`` x 10, and the median of the
+   ratios of each pair measured one after the other (robust to a machine whose load drifts).
 
 Writes ``benchmarks/results/continuation.csv``. One thread per BLAS (set before numpy loads).
 """
@@ -62,7 +63,9 @@ def bench_stability(repeats):
         start = time.perf_counter()
         bg.stability(sim, t=sc.run.end_time)
         whole.append(time.perf_counter() - start)
-    return statistics.median(steady), statistics.median(analysis), statistics.median(whole)
+    ratios = [a / s for a, s in zip(analysis, steady)], [w / s for w, s in zip(whole, steady)]
+    return (statistics.median(steady), statistics.median(analysis), statistics.median(whole),
+            statistics.median(ratios[0]), statistics.median(ratios[1]))
 
 
 def main(argv=None):
@@ -73,10 +76,10 @@ def main(argv=None):
     print(f"continuation of {SCENE} in feedback_exponent: {len(branch)} points to n = {branch.values[-1]:.4f}, "
           f"{branch.builds} builds; median {median:.2f} s (best {best:.2f} s) over {args.repeats} runs "
           f"({1e3 * median / len(branch):.1f} ms a point); target < 5 s: {'met' if median < 5 else 'NOT met'}")
-    steady, analysis, whole = bench_stability(args.repeats)
+    steady, analysis, whole, r_analysis, r_whole = bench_stability(args.repeats)
     print(f"steady-state solve from g = 1: {1e3 * steady:.2f} ms; stability analysis at it: {1e3 * analysis:.2f} ms "
-          f"({analysis / steady:.3f} of a solve); bg.stability(sim) with its check of the steady state: "
-          f"{1e3 * whole:.2f} ms ({whole / steady:.3f})")
+          f"(median ratio {r_analysis:.3f} of the solve measured beside it); bg.stability(sim) with its check of the "
+          f"steady state: {1e3 * whole:.2f} ms ({r_whole:.3f})")
     RESULTS.mkdir(exist_ok=True)
     with open(RESULTS / "continuation.csv", "w", newline="") as f:
         w = csv.writer(f)
@@ -85,7 +88,7 @@ def main(argv=None):
                      ["continuation_median", f"{median:.4f}", "s"], ["continuation_best", f"{best:.4f}", "s"],
                      ["steady_solve_median", f"{steady:.6f}", "s"], ["stability_analysis_median", f"{analysis:.6f}", "s"],
                      ["stability_call_median", f"{whole:.6f}", "s"],
-                     ["analysis_over_solve", f"{analysis / steady:.4f}", ""], ["call_over_solve", f"{whole / steady:.4f}", ""]])
+                     ["analysis_over_solve", f"{r_analysis:.4f}", ""], ["call_over_solve", f"{r_whole:.4f}", ""]])
     print(f"wrote {RESULTS / 'continuation.csv'}")
 
 
