@@ -129,11 +129,6 @@ class CylindricalInvariants:
         return 2.0 * np.exp(e[1] + e[2]) * np.einsum("in,in->n", W_i, dI)
 
 
-def dI_dg_fixed_F(G, g, direction=None):
-    """``dI_i/dg`` at fixed deformation (the paper's frak I_i): every ``e_a`` falls by ``dg/g``; with a
-    ``direction`` (0, 1, 2 for r, t, z) ``dI_i/dg_a``: only ``e_a`` falls, by ``dg_a/g_a`` (MODEL.md §11)."""
-    return -(G.sum(axis=1) if direction is None else G[:, direction]) / g
-
 
 def principal_stress(W_i, G):
     """``sigma_bar_aa = sum_i W_i dI_i/de_a``, shape ``(3, n)``."""

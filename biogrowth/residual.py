@@ -245,7 +245,7 @@ def unloaded(model: Model, g, laws, guess=None) -> Sector:
 
 
 # ---------------------------------------------------------------------------- states, histories, arteries
-def _context(source, artery):
+def _context(source, artery, directions=None):
     """``(model, g (S, m, N), t (S,), labels)`` of a :class:`State`, a list of states of one run, a
     :class:`History` or an ungrown :class:`Artery` (``artery`` stands in for a model not known)."""
     if isinstance(source, Artery):
@@ -254,7 +254,8 @@ def _context(source, artery):
     if isinstance(source, History):
         states = [source.state(k) for k in range(len(source))]
         model, variant = source.model, source.variant
-        nodes, directions = source.meta.get("nodes_per_layer"), source.meta.get("directions")
+        nodes = source.meta.get("nodes_per_layer")
+        directions = source.meta.get("directions") if directions is None else directions
     else:
         states = [source] if isinstance(source, State) else list(source)
         if not states or not all(isinstance(s, State) for s in states):
@@ -265,9 +266,13 @@ def _context(source, artery):
             raise InvalidInputError("the states given to opening_angle come from different runs or variants; "
                                     "pass them one run at a time")
         nodes = None if model is None else model.nodes_per_layer
-        directions = None if model is None else model.growth_kinematics
-        if model is None and "g_r" in states[0].values:    # loaded from a file: every direction as recorded
-            directions = "rtz"
+        if model is not None:
+            directions = model.growth_kinematics
+        elif "g_r" in states[0].values and directions is None:    # loaded from a file, of an anisotropic run
+            raise InvalidInputError("these states were loaded from a file of an anisotropic run and do not know "
+                                    "which directions grew; pass them with the artery: opening_angle(states, "
+                                    "artery=scene.artery, directions=scene.growth.directions) (or pass the History, "
+                                    "which knows)", key="directions")
     if artery is not None:
         model, variant = Model(artery, nodes or len(states[0]["g"]), directions), 0
     if model is None:
@@ -303,16 +308,17 @@ def _cut(model, g, t, labels) -> Sector:
     return Sector(R=model.grid.R, **out)
 
 
-def opening_angle(source, artery=None):
+def opening_angle(source, artery=None, directions=None):
     """The opening angle (degrees) of the cut state of MODEL.md §12: of a :class:`State` (a float), of
     every state of a :class:`History` or a list of states (an array), or of an ungrown :class:`Artery`
     (its layers' opening angles and eigenstrains alone, a float).
 
     Negative where the cut wall closes and overlaps. A wall whose cut state is not found (it turns
     inside out) raises :class:`NoEquilibriumError` naming the state. ``artery`` supplies the artery of
-    states loaded from a file.
+    states loaded from a file, and ``directions`` (the scene's ``growth.directions``) the growth
+    kinematics of such states of an anisotropic run (a loaded History knows them).
     """
-    angles = _cut(*_context(source, artery)).opening_angle
+    angles = _cut(*_context(source, artery, directions)).opening_angle
     return float(angles[0]) if isinstance(source, (State, Artery)) else angles
 
 
@@ -329,11 +335,11 @@ class ResidualStress:
         return float(self.opened.opening_angle)
 
 
-def residual_stress(source, artery=None) -> ResidualStress:
+def residual_stress(source, artery=None, directions=None) -> ResidualStress:
     """The unloaded ring and its cut state (MODEL.md §12) of one :class:`State`, or of an ungrown
     :class:`Artery` (the residual stress of its layers' opening angles and eigenstrains)."""
     if not isinstance(source, (State, Artery)):
         raise InvalidInputError(f"residual_stress takes one State or an Artery; got {short_repr(source)}")
-    model, g, t, labels = _context(source, artery)
+    model, g, t, labels = _context(source, artery, directions)
     laws = model.growth_laws(float(t[0]))
     return ResidualStress(ring=unloaded(model, g, laws).take(0), opened=_cut(model, g, t, labels).take(0))

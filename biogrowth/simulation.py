@@ -573,27 +573,36 @@ class Simulation:
     #: a growth factor outside this range has run away (MODEL.md §11): 1/100 or 100 times the initial size
     RUNAWAY = (1e-2, 1e2)
 
-    def _check_growth_factors(self):
-        """A growth unknown that collapsed towards 0 or grew without bound (outside :data:`RUNAWAY`) ends
-        the run with a :class:`GrowthRunawayError`: there is no bounded grown state to approach
-        (MODEL.md §11's collapsing radial growth at the inner wall, §13's runaway past a fold)."""
-        q = self.model.growth_of(self.u)                # (V, m, N)
+    def _outside_bounds(self, u):
+        """Where a growth unknown of the states ``u`` (V, n_dof) lies outside :data:`RUNAWAY`: ``(variant, text)``
+        for the worst one (``"g_r at R = 0.71 mm (layer 'media') fell to 0.008 (collapsing towards 0)"``), or None."""
+        q = self.model.growth_of(u)                      # (V, m, N)
         lo, hi = self.RUNAWAY
         bad = (q < lo) | (q > hi)
         if not bad.any():
-            return
+            return None
         v, k, j = np.unravel_index(int(np.argmax(np.where(bad, np.abs(np.log(q)), -np.inf))), q.shape)
         kin, grid = self.model.growth_kinematics, self.model.grid
         name = "g" if kin.isotropic else f"g_{kin.components[k]}"
         layer = self.artery.layers[int(grid.layer_of_node[j])].name
         how = f"fell to {q[v, k, j]:.3g} (collapsing towards 0)" if q[v, k, j] < lo else \
             f"rose to {q[v, k, j]:.3g} (growing without bound)"
+        return int(v), name, f"{name} at R = {grid.R[j]:.4g} mm (layer {layer!r}) {how}"
+
+    def _check_growth_factors(self):
+        """A growth unknown that collapsed towards 0 or grew without bound (outside :data:`RUNAWAY`) ends
+        the run with a :class:`GrowthRunawayError`: there is no bounded grown state to approach
+        (MODEL.md §11's collapsing radial growth at the inner wall, §13's runaway past a fold)."""
+        bad = self._outside_bounds(self.u)
+        if bad is None:
+            return
+        v, name, text = bad
         variant = f" in variant {v}" if self.variants > 1 else ""
         raise GrowthRunawayError(
-            f"growth ran away at t = {self.t:g}{variant}: {name} at R = {grid.R[j]:.4g} mm (layer {layer!r}) {how}; "
-            f"the growth law has no bounded grown state here (e.g. MODEL.md §11: the radial growth at the inner "
-            f"wall collapses when kappa_g of r is below a critical value)",
-            time=self.t, history=self.history, variants=[int(v)] if self.variants > 1 else None, quantity=name)
+            f"growth ran away at t = {self.t:g}{variant}: {text}; the growth law has no bounded grown state here "
+            f"(e.g. MODEL.md §11: the radial growth at the inner wall collapses when kappa_g of r is below a "
+            f"critical value)", time=self.t, history=self.history, variants=[v] if self.variants > 1 else None,
+            quantity=name)
 
     def _growth_system(self, t_next):
         """The growth equation on the interval from the current time to the event ``t_next``."""
@@ -826,6 +835,13 @@ class Simulation:
         if y is None:
             y = self._unknowns(system, t, u, self.guess)
         u, y, r = self._steady_newton(system, t, u, y, jac=jac)
+        bad = self._outside_bounds(u)
+        if bad is not None:                    # a root of the equations, but no bounded grown state (MODEL.md §11)
+            v, _, text = bad
+            variant = f" of variant {v}" if self.variants > 1 else ""
+            raise SolverError(f"the steady state{variant} at t = {t:g} is not a grown state: {text}, outside "
+                              f"[{self.RUNAWAY[0]:g}, {self.RUNAWAY[1]:g}]; growth runs away there (MODEL.md §11, §13)",
+                              time=t, variants=[v] if self.variants > 1 else None)
         self._steady_last = (t, u.copy(), y.copy())
         return system, t, u, y, r
 

@@ -105,16 +105,22 @@ def test_energy_balance_random_anisotropic_scenes(scene):
 
 
 def test_energy_balance_needs_the_anisotropic_mass_supply():
-    """The balance closes with ``S_m = sum_a gdot_a/g_a``; with Part I's ``3 gdot/g`` (``g = J_g^(1/3)``
-    recomputed from the fields) it would too -- both are ``d ln J_g/dt`` -- but dropping the supply of the
-    directions that grow leaves it open by far more than its tolerance."""
+    """The balance closes with ``S_m = sum_a gdot_a/g_a``, and without the supply it is open by far more than
+    its tolerance. The recorded rates are the time derivatives of the recorded growth factors (of
+    ``g = J_g^(1/3)`` too): central differences of the dense output, inside collocation steps."""
     sim, h = simulate(Artery([media({"r": 50.0, "t": 30.0}, {"r": 30.0, "t": 20.0})]), paper_protocol(),
                       T_ON + 0.05, directions="rt")
     residual, d = assert_balance(h)
     assert abs(d["mass_supply_energy"]) > 1e3 * abs(residual)
-    # g = J_g^(1/3) and its recorded rate carry the same supply: 3 gdot / g = gdot_r/g_r + gdot_t/g_t
-    np.testing.assert_allclose(3 * h["gdot"] / h["g"], h["gdot_r"] / h["g_r"] + h["gdot_t"] / h["g_t"],
-                               rtol=1e-12, atol=1e-14)
+    steps = h["step"]
+    inside = [k for k in range(1, len(h) - 1) if steps[k] >= 0 and steps[k - 1] == steps[k] == steps[k + 1]]
+    assert len(inside) > 5
+    for name in ("g", "g_r", "g_t"):
+        for k in inside[::3]:
+            t, dt = h.t[k], 1e-3 * (h.t[k + 1] - h.t[k - 1])
+            fd = (h.at(t + dt, name) - h.at(t - dt, name)) / (2 * dt)
+            rate = h["gdot" + name[1:]][k]
+            np.testing.assert_allclose(fd, rate, rtol=1e-6, atol=1e-6 * np.abs(rate).max(), err_msg=name)
     assert np.all(h["gdot_z"] == 0) and np.all(h["g_z"] == 1.0)
 
 
@@ -444,3 +450,21 @@ def test_a_sweep_names_a_per_direction_modulus_and_batches_the_variants():
     with pytest.raises(bg.InvalidInputError, match="'z' is not a growing direction"):
         apply_parameters({**base, "growth": {**base["growth"], "directions": ["r", "t"]}},
                          {"layers.0.growth_energy.kappa_g.z": 50.0})
+
+
+def test_a_steady_state_outside_the_growth_bounds_is_refused(monkeypatch):
+    """A root of the steady equations with a growth factor outside [1e-2, 1e2] (the bounds at which a time run
+    stops, MODEL.md §11) is no grown state: steady_state says so instead of returning it."""
+    sim = Simulation(Artery([media({"r": 40.0, "t": 40.0})]), paper_protocol(), homeostatic_time=T_H,
+                     onset_time=T_ON, nodes_per_layer=6, rtol=1e-6, directions="rt")
+    sim.advance(T_ON)
+    real = sim._steady_newton
+
+    def collapsed(system, t, u, y, **kw):               # the solver's answer, with g_r at R_i collapsed
+        u, y, r = real(system, t, u, y, **kw)
+        u = u.copy()
+        u[:, 0] = 1e-13
+        return u, y, r
+    monkeypatch.setattr(sim, "_steady_newton", collapsed)
+    with pytest.raises(bg.SolverError, match=r"not a grown state: g_r at R = 0.71 mm .* fell to 1e-13"):
+        sim.steady_state(t=T_ON + 1.0)

@@ -11,12 +11,12 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.integrate import quad
 
-from biogrowth.kinematics import (CylindricalInvariants, dI_dg_fixed_F, log_stretches,
+from biogrowth.kinematics import (CylindricalInvariants, log_stretches,
                                   principal_stress)
 
 from constitutive.contract import (CONTRACT_SETTINGS, EPS, assert_matches_fd,
                                    assert_rounding_close, central_difference,
-                                   check_dI_dg_fixed_F, compressible_log_stretches, fibre_angles,
+                                   check_dI_dg_fixed_F, compressible_log_stretches, dI_dg_fixed_F, fibre_angles,
                                    growth_factors, incompressible_log_stretches, tile_like)
 
 

@@ -13,8 +13,9 @@ Tolerances
 * finite differences: 4th-order central differences with relative step ``1e-4`` have
   truncation ~``h^4 ~ 1e-16`` and rounding ~``eps/h ~ 1e-12``; ``1e-9`` relative is demanded.
   A wrong sign, factor or missing term is an O(1) relative error;
-* the Jacobian: 2nd-order central differences with ``h = 1e-6`` (error ~``1e-10`` of the
-  largest entry); ``1e-6`` of the largest entry is demanded.
+* the Jacobian: 4th-order central differences with ``h = 1e-4`` (truncation ~``h^4``, rounding and
+  the equilibrium residual (1e-13) over ``h``: measured below ~1e-10 of the largest entry);
+  ``1e-8`` of the largest entry is demanded.
 """
 from __future__ import annotations
 
@@ -400,14 +401,15 @@ def test_growth_jacobian_matches_finite_differences(mode, kappa_hat, directions)
     rates = system.rates(u, t, jac=True)
     J = rates.jac
     assert J.shape == (m.n_dof, m.n_dof)
-    h = 1e-6
+    h = 1e-4
     J_fd = np.empty_like(J)
     for k in range(m.n_dof):
         du = np.zeros(m.n_dof)
         du[k] = h
-        J_fd[:, k] = (system.rates(u + du, t).udot - system.rates(u - du, t).udot) / (2 * h)
+        rate = lambda x: system.rates(u + x * du, t).udot          # noqa: E731
+        J_fd[:, k] = (8 * (rate(1) - rate(-1)) - (rate(2) - rate(-2))) / (12 * h)
     scale = np.abs(J_fd).max()
-    assert np.abs(J - J_fd).max() <= 1e-6 * scale, np.abs(J - J_fd).max() / scale
+    assert np.abs(J - J_fd).max() <= 1e-8 * scale, np.abs(J - J_fd).max() / scale
     # the full ODE Jacobian embeds it, with zero rows/columns for the bookkeeping integrals
     y = np.concatenate([u, np.zeros(4)])
     Jy = system.jac(t, y)

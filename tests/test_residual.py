@@ -418,6 +418,24 @@ def test_anisotropic_runs_report_the_opening_angle_of_their_growth_directions(tm
                                atol=1e-11)
 
 
+def test_loaded_states_of_an_anisotropic_run_are_given_their_directions(tmp_path):
+    """A state loaded from a file records g_r, g_t, g_z whatever grew: the directions that grew come
+    with it (a History knows them; loose states are told), so laws per direction bind as in the run."""
+    from biogrowth.scene import execute
+
+    d = _quick("media-hgo-kg0.001-tz", opening_angle=True)
+    summary, history, sim, scene = execute(d)
+    path = tmp_path / "h.npz"
+    history.save(path)
+    loaded = History.load(path)
+    last = loaded.state(len(loaded) - 1)
+    with pytest.raises(bg.InvalidInputError, match="directions=scene.growth.directions"):
+        bg.opening_angle(last, artery=scene.artery)
+    angle = bg.opening_angle(last, artery=scene.artery, directions=["t", "z"])
+    assert angle == pytest.approx(summary["outputs"][-1]["opening_angle"], abs=1e-10)
+    assert bg.opening_angle(loaded, artery=scene.artery)[-1] == pytest.approx(angle, abs=1e-10)
+
+
 def test_a_run_keeps_an_input_opening_angle_until_growth_starts(tmp_path):
     from biogrowth.scene import execute
 

@@ -36,7 +36,7 @@ from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from biogrowth.constitutive import N_INVARIANTS
-from biogrowth.kinematics import (CylindricalInvariants, dI_dg_fixed_F, principal_stress,
+from biogrowth.kinematics import (CylindricalInvariants, principal_stress,
                                   stress_hessian)
 
 EPS = np.finfo(float).eps
@@ -288,6 +288,13 @@ def check_families_alike(law, I):
     # and the gradient the solver takes, from derivatives()
     assert_rounding_close(law.derivatives(I[swap], False)[1], Wi[swap], np.abs(Wi).max(axis=0),
                           "W_i of derivatives() after the swap")
+
+
+def dI_dg_fixed_F(G, g):
+    """``dI_i/dg`` at fixed deformation (the paper's frak I_i; MODEL.md §6): every ``e_a`` falls by ``dg/g``.
+    (The solver writes the driving force directly as ``(sigma_bar_aa - p)/g_a``, MODEL.md §11; this is the
+    definition it is checked against.)"""
+    return -G.sum(axis=1) / g
 
 
 def check_dI_dg_fixed_F(inv, e, g):

@@ -8,7 +8,6 @@ import pytest
 
 from biogrowth.growth_kinematics import Anisotropic, Isotropic
 
-import biogrowth.kinematics as kin
 from biogrowth.constitutive import (HGO, ConstantEigenstrain, NeoHookean, QuadraticDissipation,
                                     QuadraticGrowthEnergy)
 from biogrowth.kinematics import CylindricalInvariants
@@ -168,7 +167,6 @@ def test_wrong_kinematics_is_caught(monkeypatch):
     c.check_stress_hessian(law, E)
     c.check_dI_dg_fixed_F(CylindricalInvariants((29.0, -40.0)), E, G)
     c.check_driving_force_identity(law, E, G)
-    assert kin.dI_dg_fixed_F is c.dI_dg_fixed_F
 
 
 class GrowthDgOff(QuadraticGrowthEnergy):
