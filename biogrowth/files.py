@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import os
+import re
 import tempfile
 from pathlib import Path
 
@@ -153,13 +154,16 @@ class OutputFolder:
 
     def clear(self, names=None):
         """Remove the files of ``names`` (default: all) that biogrowth wrote, in that order, and
-        leftover temporary files of theirs (``.NAME.*``, from a run that was killed)."""
+        leftover temporary files of theirs (:func:`atomic_write`'s ``.NAME.XXXXXXXX.SUFFIX``, from a run
+        that was killed; a user's ``.NAME.bak`` is not one)."""
         for name in self.names if names is None else names:
             if self._ours(name):
                 (self.path / name).unlink(missing_ok=True)
                 self._record(name, None)
-            for tmp in self.path.glob(f".{name}.*"):
-                tmp.unlink(missing_ok=True)
+            suffix = Path(name).suffix
+            for tmp in self.path.glob(f".{name}.*{suffix}"):
+                if re.fullmatch(re.escape(f".{name}.") + r"[A-Za-z0-9_]{8}" + re.escape(suffix), tmp.name):
+                    tmp.unlink(missing_ok=True)
 
     def write(self, name, writer):
         """:func:`atomic_write` of ``folder/name``, recorded as biogrowth's before it is renamed into place."""

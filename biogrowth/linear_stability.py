@@ -5,7 +5,8 @@ At a steady state ``(u*, y*)`` the growth equations, linearised with the equilib
 ``K W du/dt = A (u - u*)`` in the discrete weak form (``W``: the quadrature weights of the grown
 volume, :mod:`biogrowth.evolution`). The generalised eigenvalues ``A v = s K W v`` decide: the
 state is stable when every ``Re s < 0``; the growth time scale is ``1 / |Re s|`` of the slowest.
-``K W`` is diagonal per degree of freedom (the dissipation tangent), so they are the eigenvalues
+``K W`` is block-diagonal, one block per degree of freedom (the dissipation tangent: ``1 x 1``, or
+``m x m`` for a dissipation that couples the growth directions), so they are the eigenvalues
 of ``J = (K W)^-1 A``, the Jacobian ``d udot / du`` that :meth:`GrowthSystem.evaluate` returns.
 
 Two further facts enter ``stable``: the equilibrium itself must be elastically stable (a
@@ -88,7 +89,7 @@ class Stability:
         for j in range(min(k, len(self.eigenvalues))):
             s = self.eigenvalues[j]
             label = f"$s_{j + 1}$ = {s.real:.4g}" + (f" {s.imag:+.3g}i" if s.imag else "")
-            for shape, name, style in zip(np.reshape(self.shapes[j], (-1, len(self.R))), self.components, "-:-."):
+            for shape, name, style in zip(np.reshape(self.shapes[j], (-1, len(self.R))), self.components, ("-", ":", "-.")):
                 ax.plot(self.R, shape, style, marker=".", color=f"C{j}",
                         label=label + ("" if name == "g" else f", $g_{name}$"))
         ax.axhline(0.0, color="0.7", lw=0.8)

@@ -611,10 +611,13 @@ class Model:
     def stiffness(h_y):
         """The radial stiffness ``d h_0/ds`` of equilibria along their axial condition (the Schur complement
         of the constraint Jacobian ``h_y``, ``h_0 = P - p_i``) and the axial one ``d h_1/d lam`` (inf under
-        stretch control). The potential energy has the gradient ``(pi lam h_0, h_1)`` in ``(s, lam)``
-        (the external power of MODEL.md §7), so an equilibrium is elastically stable where both are
-        positive: past a limit point of the pressure-radius curve (MODEL.md §5, under the feedback of
-        §13 too) the radial one is negative and the lumen would snap."""
+        stretch control). Under stretch control and with closed ends the load is conservative and the
+        potential energy has the gradient ``(pi lam h_0, h_1)`` in ``(s, lam)`` (``dE/ds = pi lam P``,
+        ``dE/dlam = N``, MODEL.md §7), so an equilibrium is elastically stable where both are positive;
+        under force control (a pressure on the lumen and a held wall force are not conservative in
+        ``(s, lam)``) the sign change of ``det h_y`` still marks the limit point. Past a limit point of the
+        pressure-radius curve (MODEL.md §5, under the feedback of §13 too) the radial one is negative and
+        the lumen would snap."""
         if h_y.shape[-1] == 1:
             return h_y[..., 0, 0], np.full(h_y.shape[:-2], np.inf)
         a, b, c, d = h_y[..., 0, 0], h_y[..., 0, 1], h_y[..., 1, 0], h_y[..., 1, 1]

@@ -202,10 +202,12 @@ def test_the_statements_in_the_docs_are_what_the_code_computes_now():
     assert proc.returncode == 0, proc.stdout + proc.stderr
 
 
-def test_the_anisotropic_tables_are_what_the_code_computes_now():
+@pytest.mark.parametrize("script", ["anisotropic.py", "residual_stress.py"])
+def test_the_generated_tables_are_what_the_code_computes_now(script):
     """docs/anisotropic.md's tables (the paper's hypertension scenes grown isotropically and anisotropically,
-    MODEL.md §11) are what docs/scripts/anisotropic.py computes from the code now."""
-    proc = subprocess.run([sys.executable, str(DOCS / "scripts" / "anisotropic.py"), "--check"], capture_output=True,
+    MODEL.md §11) and docs/residual-stress.md's (their opening angles, §12) are what their scripts compute
+    from the code now."""
+    proc = subprocess.run([sys.executable, str(DOCS / "scripts" / script), "--check"], capture_output=True,
                           text=True, timeout=600, cwd=ROOT)
     assert proc.returncode == 0, proc.stdout + proc.stderr
 

@@ -108,3 +108,15 @@ def test_stability_in_the_summary():
     scene["run"]["steady_state"] = False
     with pytest.raises(bg.InvalidInputError, match="run.stability needs run.steady_state"):
         bg.load_scene(scene)
+
+
+def test_an_elastically_unstable_equilibrium_is_not_a_stable_grown_state():
+    """``stable`` needs both: every growth eigenvalue decaying and the equilibrium elastically stable (a
+    negative radial or axial stiffness, past a limit point, is unstable whatever the growth modes do)."""
+    from biogrowth.linear_stability import Stability
+    decaying = np.array([-0.5 + 0j, -2.0 + 0j])
+    kw = dict(t=20.0, eigenvalues=decaying, shapes=np.ones((2, 1, 3)), R=np.linspace(0.71, 0.97, 3))
+    assert Stability(radial_stiffness=1.0, axial_stiffness=2.0, **kw).stable
+    for radial, axial in ((-1.0, 2.0), (1.0, -2.0)):
+        st = Stability(radial_stiffness=radial, axial_stiffness=axial, **kw)
+        assert not st.elastic and not st.stable and st.slowest_rate < 0

@@ -69,7 +69,10 @@ def test_other_files_in_the_folder_are_left_alone(tmp_path, base_yaml):
     out = tmp_path / "out"
     out.mkdir()
     (out / "notes.txt").write_text("keep")
+    (out / ".summary.json.bak").write_text("keep")              # a user's hidden copy, not a temporary file
+    (out / ".summary.json.k3j_9x2q.json").write_text("left")    # what a killed atomic write leaves behind
     assert run_cli("run", base_yaml, "--out", out).returncode == 0
+    assert (out / ".summary.json.bak").read_text() == "keep" and not (out / ".summary.json.k3j_9x2q.json").exists()
     assert run_cli("run", "media-neohookean-literal", "--out", out).returncode == 3      # a failed re-run
     assert (out / "notes.txt").read_text() == "keep"
     assert {p.name for p in out.iterdir() if not p.name.startswith(".")} == set(cli.PARTIAL) | {"notes.txt"}
